@@ -1,0 +1,1 @@
+"""MultiAct Web, Python side: builds what the page loads (body, corpus, models, ONNX, reports)."""
