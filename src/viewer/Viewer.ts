@@ -1,0 +1,270 @@
+import {
+  ACESFilmicToneMapping, Color, Fog, Group, PCFShadowMap, PMREMGenerator, Scene, SRGBColorSpace, Texture,
+  Timer, Vector3, WebGLRenderer,
+} from 'three';
+import { RoomEnvironment } from 'three/examples/jsm/environments/RoomEnvironment.js';
+import type { Body } from '../core/body';
+import type { Motion } from '../core/motion';
+import { CameraRig } from './CameraRig';
+import { Ground } from './Ground';
+import { Lighting } from './Lighting';
+import { MotionPlayer, type FrameEventDetail, type PlayerEvent } from './MotionPlayer';
+import { SkinnedBody } from './SkinnedBody';
+
+export interface ViewerOptions {
+  /** Playback rate of motions, frames per second (the project's 20). */
+  fps?: number;
+  loop?: boolean;
+  speed?: number;
+  /** Camera follows the body's root. */
+  follow?: boolean;
+  /** Start playing when a motion is set. */
+  autoplay?: boolean;
+  /** Blend between 20 fps frames on faster displays (slerp). */
+  interpolate?: boolean;
+  shadows?: boolean;
+  /** Keep the drawing buffer (needed only to read the canvas back with toDataURL). */
+  preserveDrawingBuffer?: boolean;
+  pixelRatio?: number;
+}
+
+export type ViewerEvent = PlayerEvent;
+export type { FrameEventDetail };
+
+/**
+ * The 3D view: scene, one skinned body, floor, lights, camera, and the 20 fps playback clock.
+ * The Z-up world of the contracts lives under `world`, a group rotated -90 deg about X: the only
+ * place where Z-up becomes three.js Y-up. Frames are 315-d (docs/contracts.md).
+ */
+export class Viewer {
+  readonly renderer: WebGLRenderer;
+  readonly scene = new Scene();
+  /** Z-up world (contracts frame); a child of the scene rotated -90 deg about X. */
+  readonly world = new Group();
+  readonly player: MotionPlayer;
+  readonly rig: CameraRig;
+  readonly ground: Ground;
+  readonly lighting: Lighting;
+  interpolate: boolean;
+  autoplay: boolean;
+  private readonly container: HTMLElement;
+  private skinned: SkinnedBody | null = null;
+  private envMap: Texture | null = null;
+  private readonly timer = new Timer();
+  private readonly resizeObserver: ResizeObserver;
+  private readonly blend = new Float64Array(3);
+  private readonly root = new Vector3();
+  private readonly restFrame = new Float32Array(315);
+  private disposed = false;
+  private needsPose = true;
+  private bodyHeight = 1.7;
+
+  constructor(container: HTMLElement, opts: ViewerOptions = {}) {
+    if (!(container instanceof HTMLElement)) throw new TypeError(`Viewer: container must be an HTMLElement, got ${String(container)}`);
+    this.container = container;
+    this.player = new MotionPlayer({ fps: opts.fps ?? 20, loop: opts.loop ?? true, speed: opts.speed ?? 1 });
+    this.interpolate = opts.interpolate ?? true;
+    this.autoplay = opts.autoplay ?? true;
+
+    const renderer = new WebGLRenderer({ antialias: true, preserveDrawingBuffer: opts.preserveDrawingBuffer ?? false });
+    renderer.setPixelRatio(opts.pixelRatio ?? Math.min(window.devicePixelRatio || 1, 2));
+    renderer.outputColorSpace = SRGBColorSpace;
+    renderer.toneMapping = ACESFilmicToneMapping;
+    renderer.toneMappingExposure = 1.0;
+    renderer.shadowMap.enabled = opts.shadows ?? true;
+    renderer.shadowMap.type = PCFShadowMap;
+    renderer.domElement.classList.add('viewer-canvas');
+    renderer.domElement.setAttribute('aria-label', '3D view of the animated body');
+    renderer.domElement.tabIndex = 0;
+    container.appendChild(renderer.domElement);
+    this.renderer = renderer;
+
+    const bg = new Color(0xe8ebf0);
+    this.scene.background = bg;
+    this.scene.fog = new Fog(bg, 14, 40);
+    const pmrem = new PMREMGenerator(renderer);
+    this.envMap = pmrem.fromScene(new RoomEnvironment(), 0.04).texture;
+    pmrem.dispose();
+    this.scene.environment = this.envMap;
+    this.scene.environmentIntensity = 0.35;
+
+    this.world.name = 'world (Z up)';
+    this.world.rotation.x = -Math.PI / 2;
+    this.scene.add(this.world);
+    this.ground = new Ground();
+    this.world.add(this.ground.mesh);
+    this.lighting = new Lighting(this.scene, { shadows: opts.shadows ?? true });
+    this.rig = new CameraRig(renderer.domElement, { follow: opts.follow ?? true });
+
+    this.player.on('motion', () => { this.needsPose = true; });
+    this.player.on('frame', () => { this.needsPose = true; });
+
+    this.resizeObserver = new ResizeObserver(() => this.resize());
+    this.resizeObserver.observe(container);
+    this.resize();
+    this.timer.connect(document);
+    renderer.setAnimationLoop((t) => this.tick(t));
+  }
+
+  // ---- content ---------------------------------------------------------------------------------
+
+  /** Show `body` (replaces any previous one) in its standing rest pose, or the current motion. */
+  setBody(body: Body): void {
+    this.assertAlive('setBody');
+    const next = new SkinnedBody(body);
+    if (this.skinned) this.skinned.dispose();
+    this.skinned = next;
+    this.world.add(next.mesh);
+    next.standingRestFrame(this.restFrame);
+    this.bodyHeight = Math.max(0.3, next.restHeight);
+    this.needsPose = true;
+    this.poseBody();
+    this.rootThree(this.root);
+    this.rig.frame(this.root.x, this.root.z, this.bodyHeight);
+  }
+
+  get body(): Body | null { return this.skinned ? this.skinned.body : null; }
+  get skinnedBody(): SkinnedBody | null { return this.skinned; }
+
+  /** Play `motion` (fps must match the viewer's, 20): replaces the current one. */
+  setMotion(motion: Motion, opts: { autoplay?: boolean; startFrame?: number } = {}): void {
+    this.assertAlive('setMotion');
+    if (!motion || !(motion.frames instanceof Float32Array)) throw new TypeError('Viewer.setMotion: motion.frames must be a Float32Array');
+    if (motion.fps !== this.player.fps) {
+      throw new RangeError(`Viewer.setMotion: motion.fps is ${motion.fps}, the viewer plays ${this.player.fps} fps (resample it first)`);
+    }
+    if (motion.numFrames * 315 !== motion.frames.length) {
+      throw new RangeError(`Viewer.setMotion: numFrames ${motion.numFrames} does not match frames length ${motion.frames.length}`);
+    }
+    this.player.pause();
+    this.player.setFrames(motion.frames, opts.startFrame ?? 0);
+    if (opts.autoplay ?? this.autoplay) this.player.play();
+    this.poseBody();
+    if (this.skinned) { this.rootThree(this.root); this.rig.snap(this.root); }
+  }
+
+  /** Append frames (multiple of 315 floats) to the playing motion without restarting playback. */
+  appendFrames(frames: Float32Array): void {
+    this.assertAlive('appendFrames');
+    const wasEmpty = this.player.numFrames === 0;
+    this.player.append(frames);
+    if (wasEmpty && this.autoplay) this.player.play();
+  }
+
+  /** Remove the motion; the body returns to its standing rest pose. */
+  clearMotion(): void { this.player.clear(); this.poseBody(); }
+
+  // ---- playback --------------------------------------------------------------------------------
+
+  play(): void { this.player.play(); }
+  pause(): void { this.player.pause(); }
+  toggle(): void { this.player.toggle(); }
+  seek(frame: number): void { this.player.seek(frame); }
+  step(delta: number): void { this.player.step(delta); }
+  get frame(): number { return this.player.frame; }
+  get numFrames(): number { return this.player.numFrames; }
+  get time(): number { return this.player.time; }
+  get duration(): number { return this.player.duration; }
+  get playing(): boolean { return this.player.playing; }
+  get loop(): boolean { return this.player.loop; }
+  set loop(v: boolean) { this.player.loop = v; }
+  get speed(): number { return this.player.speed; }
+  set speed(v: number) { this.player.speed = v; }
+  get follow(): boolean { return this.rig.follow; }
+  set follow(v: boolean) { this.rig.follow = v; }
+  /** The motion frames (valid range [0, numFrames*315)); read-only by convention. */
+  get frames(): Float32Array { return this.player.frames.subarray(0, this.player.numFrames * 315); }
+
+  /** Subscribe to 'frame' | 'play' | 'pause' | 'ended' | 'motion' | 'append'; returns unsubscribe. */
+  on(type: ViewerEvent, fn: (d: FrameEventDetail) => void): () => void { return this.player.on(type, fn); }
+
+  // ---- camera ----------------------------------------------------------------------------------
+
+  /** Reframe the camera on the body (three-quarter front view). */
+  resetCamera(): void { this.rootThree(this.root); this.rig.frame(this.root.x, this.root.z, this.bodyHeight); }
+  /** Named views for screenshots and teaching: 'front', 'side', 'three-quarter'. */
+  view(dir: 'front' | 'side' | 'three-quarter'): void {
+    this.rootThree(this.root); this.rig.snap(this.root); this.rig.view(dir, this.bodyHeight);
+  }
+
+  /** Screen rectangle (CSS px, canvas-relative) around the body's joints, padded; null without body. */
+  bodyScreenBox(pad = 0.12): { x: number; y: number; width: number; height: number } | null {
+    if (!this.skinned) return null;
+    this.scene.updateMatrixWorld();
+    const cam = this.rig.camera;
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+    const v = new Vector3();
+    for (const bone of this.skinned.bones) {
+      v.setFromMatrixPosition(bone.matrixWorld).project(cam);
+      const sx = (v.x * 0.5 + 0.5) * rect.width, sy = (-v.y * 0.5 + 0.5) * rect.height;
+      x0 = Math.min(x0, sx); y0 = Math.min(y0, sy); x1 = Math.max(x1, sx); y1 = Math.max(y1, sy);
+    }
+    const px = (x1 - x0) * pad + 8, py = (y1 - y0) * pad + 8;
+    return { x: x0 - px, y: y0 - py, width: x1 - x0 + 2 * px, height: y1 - y0 + 2 * py };
+  }
+
+  /** Render one frame now (the loop renders continuously; tests use this to be sure). */
+  render(): void { this.poseBody(); this.scene.updateMatrixWorld(); this.renderer.render(this.scene, this.rig.camera); }
+
+  dispose(): void {
+    if (this.disposed) return;
+    this.disposed = true;
+    this.renderer.setAnimationLoop(null);
+    this.resizeObserver.disconnect();
+    this.timer.dispose();
+    this.rig.dispose();
+    this.skinned?.dispose();
+    this.ground.dispose();
+    this.lighting.dispose();
+    this.envMap?.dispose();
+    this.renderer.dispose();
+    this.renderer.domElement.remove();
+  }
+
+  // ---- internals -------------------------------------------------------------------------------
+
+  private tick(t: number): void {
+    this.timer.update(t);
+    const dt = Math.min(this.timer.getDelta(), 0.1);
+    this.player.advance(dt);
+    if (this.interpolate && this.player.playing) this.needsPose = true;
+    this.poseBody();
+    if (this.skinned) {
+      this.rootThree(this.root);
+      this.ground.follow(this.skinned.bones[0].position.x, this.skinned.bones[0].position.y);
+      this.lighting.follow(this.root);
+      this.rig.update(this.root, dt);
+    } else this.rig.update(null, dt);
+    this.renderer.render(this.scene, this.rig.camera);
+  }
+
+  private poseBody(): void {
+    const sb = this.skinned;
+    if (!sb || !this.needsPose) return;
+    this.needsPose = false;
+    const p = this.player;
+    if (p.numFrames === 0) { sb.applyFrame(this.restFrame, 0); return; }
+    if (this.interpolate) {
+      p.blendFrames(this.blend);
+      sb.applyBlend(p.frames, this.blend[0], this.blend[1], this.blend[2]);
+    } else sb.applyFrame(p.frames, p.frame);
+  }
+
+  /** Body root (pelvis) in three.js coordinates. */
+  private rootThree(out: Vector3): Vector3 {
+    if (!this.skinned) return out.set(0, 0, 0);
+    const b = this.skinned.bones[0].position;
+    return out.set(b.x, b.z, -b.y); // the world group's -90 deg X rotation: (x, y, z) -> (x, z, -y)
+  }
+
+  private resize(): void {
+    const w = Math.max(1, this.container.clientWidth), h = Math.max(1, this.container.clientHeight);
+    this.renderer.setSize(w, h, true);
+    this.rig.setAspect(w / h);
+  }
+
+  private assertAlive(what: string): void {
+    if (this.disposed) throw new Error(`Viewer.${what}: the viewer has been disposed`);
+  }
+}

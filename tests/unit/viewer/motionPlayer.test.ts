@@ -1,0 +1,110 @@
+import { describe, expect, it } from 'vitest';
+import { FRAME_DIM, restFrame } from '../../../src/core/frame';
+import { MotionPlayer } from '../../../src/viewer/MotionPlayer';
+
+function frames(n: number): Float32Array {
+  const out = new Float32Array(n * FRAME_DIM);
+  for (let f = 0; f < n; f++) restFrame(out, f * FRAME_DIM, f * 0.1, 0, 0.9);
+  return out;
+}
+
+describe('MotionPlayer', () => {
+  it('runs at 20 fps whatever the display rate', () => {
+    const a = new MotionPlayer({ loop: false }), b = new MotionPlayer({ loop: false });
+    a.setFrames(frames(100)); b.setFrames(frames(100));
+    a.play(); b.play();
+    for (let i = 0; i < 144; i++) a.advance(1 / 144); // 1 s at 144 Hz
+    for (let i = 0; i < 24; i++) b.advance(1 / 24); // 1 s at 24 Hz
+    expect(a.position).toBeCloseTo(20, 6);
+    expect(b.position).toBeCloseTo(20, 6);
+    expect(a.frame).toBe(20);
+    expect(a.time).toBeCloseTo(1, 6);
+  });
+
+  it('emits one frame event per frame shown and respects speed', () => {
+    const p = new MotionPlayer({ loop: false, speed: 2 });
+    p.setFrames(frames(100));
+    const seen: number[] = [];
+    p.on('frame', (d) => seen.push(d.frame));
+    p.play();
+    for (let i = 0; i < 60; i++) p.advance(1 / 120); // 0.5 s at 2x = 20 frames
+    expect(p.frame).toBe(20);
+    expect(seen[seen.length - 1]).toBe(20);
+    expect(new Set(seen).size).toBe(seen.length); // no duplicates
+  });
+
+  it('loops back to frame 0 after the last frame', () => {
+    const p = new MotionPlayer({ loop: true });
+    p.setFrames(frames(10));
+    p.play();
+    p.advance(0.5); // 10 frames -> wraps to 0
+    expect(p.frame).toBe(0);
+    p.advance(0.125); // 2.5 frames
+    expect(p.frame).toBe(2);
+  });
+
+  it('without loop holds the last frame, fires ended once, resumes when frames are appended', () => {
+    const p = new MotionPlayer({ loop: false });
+    p.setFrames(frames(10));
+    let ended = 0;
+    p.on('ended', () => ended++);
+    p.play();
+    p.advance(1); p.advance(1);
+    expect(p.frame).toBe(9);
+    expect(ended).toBe(1);
+    expect(p.playing).toBe(true);
+    expect(p.atEnd).toBe(true);
+    p.append(frames(10));
+    expect(p.numFrames).toBe(20);
+    expect(p.frame).toBe(9); // appending does not restart
+    p.advance(0.25);
+    expect(p.frame).toBe(14);
+    // Appended data landed after the old frames.
+    expect(p.frames[14 * FRAME_DIM + 312]).toBeCloseTo(0.4, 6);
+  });
+
+  it('append keeps the clock and grows the buffer geometrically', () => {
+    const p = new MotionPlayer();
+    p.setFrames(frames(4));
+    p.play(); p.advance(0.1);
+    const before = p.position;
+    let buf = p.frames;
+    let reallocations = 0;
+    for (let i = 0; i < 64; i++) { p.append(frames(1)); if (p.frames !== buf) { reallocations++; buf = p.frames; } }
+    expect(p.numFrames).toBe(68);
+    expect(p.position).toBeCloseTo(before, 9);
+    expect(reallocations).toBeLessThanOrEqual(5);
+  });
+
+  it('seek clamps, step pauses and wraps with loop, play at end restarts', () => {
+    const p = new MotionPlayer({ loop: true });
+    p.setFrames(frames(10));
+    p.seek(50); expect(p.frame).toBe(9);
+    p.seek(-3); expect(p.frame).toBe(0);
+    p.play(); p.step(-1);
+    expect(p.playing).toBe(false);
+    expect(p.frame).toBe(9);
+    p.loop = false; p.step(1); expect(p.frame).toBe(9);
+    p.play(); expect(p.frame).toBe(0);
+  });
+
+  it('blend weights follow the fractional position and cut at the loop seam', () => {
+    const p = new MotionPlayer({ loop: true });
+    p.setFrames(frames(10));
+    const out = [0, 0, 0];
+    p.seek(3.25); p.blendFrames(out); expect(out).toEqual([3, 4, 0.25]);
+    p.seek(9); p.play(); p.advance(0.025); p.blendFrames(out); expect(out).toEqual([9, 9, 0]);
+  });
+
+  it('rejects bad input with a message naming the module and value', () => {
+    const p = new MotionPlayer();
+    expect(() => p.setFrames(new Float32Array(316))).toThrow(/MotionPlayer.setFrames: frames length 316/);
+    const nan = frames(2); nan[FRAME_DIM + 7] = NaN;
+    expect(() => p.append(nan)).toThrow(/MotionPlayer.append: frame 1 value 7 is NaN/);
+    const zero = frames(1); zero.fill(0, 12, 18);
+    expect(() => p.setFrames(zero)).toThrow(/frame 0 rotation slot 2 is a degenerate 6D/);
+    expect(() => (p.speed = 0)).toThrow(/MotionPlayer: speed/);
+    expect(() => p.advance(-1)).toThrow(/MotionPlayer.advance: dt/);
+    expect(p.numFrames).toBe(0);
+  });
+});
