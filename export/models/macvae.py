@@ -1,0 +1,282 @@
+"""MACVAE (MultiAct, AAAI 2023): transition + next action from the end of the previous motion.
+
+Window layout (W frames, window time t): [S_p (l_p) | T (l_t) | S_c (l_c) | padding], l_p+l_t+l_c <= W.
+Output time f (the model's output, f = t - l_p): [T (l_t) | S_c (l_c) | zeros].
+
+- Encoder (training only): per frame [pose (315), action embedding (D) (, style embedding (D))]
+  -> linear -> + sinusoid -> Transformer encoder -> temporal conv heads -> mean over the T frames and
+  over the S_c frames -> posterior mu/logvar of z_p (transition) and z_c (action).
+- PrevNet (prior of z_p): the last k frames of S_p (k = prevnet_frames, or the whole window
+  right-aligned for "all"), flattened -> linear mu, linear logvar, plus a learnable transition token.
+- CurrNet (prior of z_c): learnable mu/logvar tokens per label (plus per style with use_style).
+- shared_latent: one latent for [T, S_c]: posterior = mean over both, prior = PrevNet + CurrNet.
+- Decoder: memory = z_p for f < l_t, z_c for l_t <= f < l_t+l_c (key padding beyond); queries = the
+  layered sinusoidal encoding; causal Transformer decoder; causal temporal conv to 315.
+- Postprocessor: one conv (kernel 5 frames x 315) over [S_p, T~, S_c~, last frame repeated] in
+  window time; the S_p part is dropped from the output.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, fields
+from typing import Union
+
+import torch
+import torch.nn as nn
+
+from . import layers as L
+
+Tensor = torch.Tensor
+
+CANONS = ("face_front", "zero")
+
+
+@dataclass
+class MACVAEConfig:
+    """Everything that rebuilds a MACVAE; saved inside every checkpoint."""
+    labels: tuple[str, ...]
+    styles: tuple[str, ...] = ()
+    use_style: bool = False
+    window: int = 120
+    frame_dim: int = 315
+    d_model: int = 128          # also the latent size
+    n_heads: int = 4
+    enc_layers: int = 2
+    dec_layers: int = 2
+    ff: int = 512
+    dropout: float = 0.1
+    activation: str = "gelu"
+    conv_kernel: int = 5         # encoder head / decoder post-conv kernel (frames)
+    post_kernel: int = 5         # postprocessor kernel (frames)
+    layered_pe: bool = True
+    prevnet_frames: Union[int, str] = 4   # 4 | "all"
+    shared_latent: bool = False
+    canon: str = "face_front"    # "face_front" | "zero": how training/generation canonicalize
+    kind: str = field(default="macvae", init=False)
+
+    def __post_init__(self):
+        self.labels = tuple(self.labels)
+        self.styles = tuple(self.styles)
+        bad = None
+        if not self.labels:
+            bad = "labels must not be empty"
+        elif self.use_style and not self.styles:
+            bad = "use_style needs a non-empty styles list"
+        elif self.canon not in CANONS:
+            bad = f"canon must be one of {CANONS}, got {self.canon!r}"
+        elif not (self.prevnet_frames == "all" or (isinstance(self.prevnet_frames, int)
+                                                   and 1 <= self.prevnet_frames < self.window)):
+            bad = f"prevnet_frames must be 'all' or an int in [1, window), got {self.prevnet_frames!r}"
+        elif self.d_model % 4 or self.d_model % self.n_heads:
+            bad = f"d_model {self.d_model} must be a multiple of 4 and of n_heads {self.n_heads}"
+        elif self.frame_dim != 315:
+            bad = f"frame_dim must be 315, got {self.frame_dim}"
+        if bad:
+            raise ValueError(f"MACVAEConfig: {bad}")
+
+    @property
+    def latent(self) -> int:
+        return self.d_model
+
+    @property
+    def prevnet_len(self) -> int:
+        return self.window if self.prevnet_frames == "all" else int(self.prevnet_frames)
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["labels"], d["styles"] = list(self.labels), list(self.styles)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "MACVAEConfig":
+        names = {f.name for f in fields(cls) if f.init}
+        unknown = set(d) - names - {"kind"}
+        if unknown:
+            raise ValueError(f"MACVAEConfig.from_dict: unknown keys {sorted(unknown)}")
+        if d.get("kind", "macvae") != "macvae":
+            raise ValueError(f"MACVAEConfig.from_dict: kind must be 'macvae', got {d.get('kind')!r}")
+        return cls(**{k: v for k, v in d.items() if k in names})
+
+
+class MACVAE(nn.Module):
+    def __init__(self, config: MACVAEConfig):
+        super().__init__()
+        c = self.config = config
+        d, nl = c.d_model, len(c.labels)
+        # encoder (posterior)
+        self.enc_action = nn.Embedding(nl + 1, d)   # row nl = "transition"
+        self.enc_style = nn.Embedding(len(c.styles), d) if c.use_style else None
+        self.enc_in = nn.Linear(c.frame_dim + d * (2 if c.use_style else 1), d)
+        self.encoder = L.Encoder(c.enc_layers, d, c.n_heads, c.ff, c.dropout, c.activation)
+        self.enc_mu_conv = L.TemporalConv(d, d, c.conv_kernel, causal=False)
+        self.enc_lv_conv = L.TemporalConv(d, d, c.conv_kernel, causal=False)
+        self.enc_mu = nn.Linear(d, d)
+        self.enc_lv = nn.Linear(d, d)
+        # PrevNet (prior of z_p)
+        self.prev_mu = nn.Linear(c.prevnet_len * c.frame_dim, d)
+        self.prev_lv = nn.Linear(c.prevnet_len * c.frame_dim, d)
+        self.transition_mu = nn.Parameter(torch.zeros(d))
+        self.transition_lv = nn.Parameter(torch.zeros(d))
+        # CurrNet (prior of z_c)
+        self.curr_mu = nn.Embedding(nl, d)
+        self.curr_lv = nn.Embedding(nl, d)
+        self.style_mu = nn.Embedding(len(c.styles), d) if c.use_style else None
+        self.style_lv = nn.Embedding(len(c.styles), d) if c.use_style else None
+        for emb in (self.curr_lv, self.style_lv):
+            if emb is not None:
+                nn.init.zeros_(emb.weight)
+        # decoder
+        self.decoder = L.Decoder(c.dec_layers, d, c.n_heads, c.ff, c.dropout, c.activation)
+        self.dec_out = L.TemporalConv(d, c.frame_dim, c.conv_kernel, causal=True)
+        # postprocessor: starts as the identity (centre tap = I), learns the seam smoothing
+        self.post = L.TemporalConv(c.frame_dim, c.frame_dim, c.post_kernel, causal=False)
+        with torch.no_grad():
+            self.post.conv.weight.zero_()
+            self.post.conv.bias.zero_()
+            self.post.conv.weight[:, :, c.post_kernel // 2] = torch.eye(c.frame_dim)
+
+    # ----- pieces -------------------------------------------------------------------------------
+    def posterior(self, window: Tensor, prev_len: Tensor, trans_len: Tensor, curr_len: Tensor,
+                  prev_action: Tensor, action: Tensor, style: Tensor) -> tuple[Tensor, Tensor]:
+        """Encoder: window (B, W, 315) -> mu, logvar (B, K, D), K = 2 (z_p, z_c) or 1 if shared."""
+        c = self.config
+        b, w, _ = window.shape
+        f = L.frame_index(b, w, window.device)  # (B, W)
+        end_p, end_t = prev_len[:, None], (prev_len + trans_len)[:, None]
+        end_c = end_t + curr_len[:, None]
+        trans_id = torch.full_like(action, len(c.labels))
+        frame_label = torch.where(f < end_p, prev_action[:, None],
+                                  torch.where(f < end_t, trans_id[:, None], action[:, None]))  # (B, W)
+        parts = [window, self.enc_action(frame_label)]
+        if self.enc_style is not None:
+            parts.append(self.enc_style(style)[:, None, :].expand(b, w, -1))
+        h = self.enc_in(torch.cat(parts, -1)) + L.sinusoidal(f, c.d_model)  # (B, W, D)
+        h = self.encoder(h, L.padding_mask(f < end_c, w))
+        mu_f = self.enc_mu(torch.nn.functional.gelu(self.enc_mu_conv(h)))  # (B, W, D)
+        lv_f = self.enc_lv(torch.nn.functional.gelu(self.enc_lv_conv(h)))
+        in_t = (f >= end_p) & (f < end_t)
+        in_c = (f >= end_t) & (f < end_c)
+        if c.shared_latent:
+            groups = [in_t | in_c]
+        else:
+            groups = [in_t, in_c]
+        mu = torch.stack([L.masked_mean(mu_f, g) for g in groups], 1)  # (B, K, D)
+        lv = torch.stack([L.masked_mean(lv_f, g) for g in groups], 1)
+        return mu, lv
+
+    def prevnet_frames(self, prev: Tensor, prev_len: Tensor) -> Tensor:
+        """The PrevNet input: the k frames ending at prev_len-1, zero before frame 0 -> (B, k*315)."""
+        b, w, fd = prev.shape
+        k = self.config.prevnet_len
+        idx = prev_len[:, None] - k + torch.arange(k, device=prev.device)[None, :]  # (B, k)
+        picked = torch.gather(prev, 1, idx.clamp(min=0, max=w - 1)[..., None].expand(b, k, fd))  # (B, k, 315)
+        picked = picked * (idx >= 0)[..., None].to(prev.dtype)
+        return picked.reshape(b, k * fd)  # (B, k, 315) -> (B, k*315)
+
+    def prior(self, prev: Tensor, prev_len: Tensor, action: Tensor, style: Tensor) -> tuple[Tensor, Tensor]:
+        """PrevNet + CurrNet: -> mu, logvar (B, K, D)."""
+        s = self.prevnet_frames(prev, prev_len)
+        mu_p = self.prev_mu(s) + self.transition_mu
+        lv_p = self.prev_lv(s) + self.transition_lv
+        mu_c, lv_c = self.curr_mu(action), self.curr_lv(action)
+        if self.style_mu is not None:
+            mu_c = mu_c + self.style_mu(style)
+            lv_c = lv_c + self.style_lv(style)
+        if self.config.shared_latent:
+            return (mu_p + mu_c)[:, None], (lv_p + lv_c)[:, None]
+        return torch.stack((mu_p, mu_c), 1), torch.stack((lv_p, lv_c), 1)
+
+    def decode(self, prev: Tensor, prev_len: Tensor, trans_len: Tensor, curr_len: Tensor,
+               z: Tensor) -> Tensor:
+        """z (B, K, D) -> motion (B, W, 315) in output time, zero from trans_len+curr_len on."""
+        c = self.config
+        b, w, fd = prev.shape
+        f = L.frame_index(b, w, prev.device)  # (B, W)
+        n = (trans_len + curr_len)[:, None]  # (B, 1)
+        z_p, z_c = z[:, 0], z[:, -1]  # shared: the same latent for both
+        memory = torch.where((f < trans_len[:, None])[..., None], z_p[:, None, :], z_c[:, None, :])  # (B, W, D)
+        if c.layered_pe:
+            queries = L.layered_encoding(w, trans_len, c.d_model)
+        else:
+            queries = L.sinusoidal(f, c.d_model)
+        valid = f < n
+        self_mask = L.padding_mask(valid, w) + L.causal_mask(f)
+        h = self.decoder(queries, memory, self_mask, L.padding_mask(valid, w))
+        out = self.dec_out(h)  # (B, W, 315) output time
+        # postprocessor over [S_p, T~, S_c~, last generated frame repeated] in window time
+        t = f
+        src = (t - prev_len[:, None]).clamp(min=0)
+        src = torch.minimum(src, (n - 1).clamp(min=0))  # (B, W)
+        gen_w = torch.gather(out, 1, src[..., None].expand(b, w, fd))  # (B, W, 315)
+        seq = torch.where((t < prev_len[:, None])[..., None], prev, gen_w)
+        smooth = self.post(seq)  # (B, W, 315) window time
+        back = (f + prev_len[:, None]).clamp(max=w - 1)  # output f <- window t = f + l_p
+        motion = torch.gather(smooth, 1, back[..., None].expand(b, w, fd))
+        return motion * valid[..., None].to(motion.dtype)
+
+    # ----- public API ---------------------------------------------------------------------------
+    def forward(self, window: Tensor, prev_len: Tensor, trans_len: Tensor, curr_len: Tensor,
+                prev_action: Tensor, action: Tensor, style: Tensor,
+                eps: Tensor | None = None) -> dict[str, Tensor]:
+        """Training pass (posterior sample): window (B, W, 315) canonical [S_p, T, S_c, pad].
+
+        Returns motion (B, W, 315) in output time, post_mu/post_logvar/prior_mu/prior_logvar (B, K, D).
+        """
+        self._check(window, prev_len, trans_len, curr_len, action, style, prev_action=prev_action)
+        b, w, _ = window.shape
+        t = L.frame_index(b, w, window.device)
+        prev = window * (t < prev_len[:, None])[..., None].to(window.dtype)  # only S_p reaches PrevNet/post
+        post_mu, post_lv = self.posterior(window, prev_len, trans_len, curr_len, prev_action, action, style)
+        prior_mu, prior_lv = self.prior(prev, prev_len, action, style)
+        if eps is None:
+            eps = torch.randn_like(post_mu)
+        z = L.reparameterize(post_mu, post_lv, eps)
+        motion = self.decode(prev, prev_len, trans_len, curr_len, z)
+        return {"motion": motion, "post_mu": post_mu, "post_logvar": post_lv,
+                "prior_mu": prior_mu, "prior_logvar": prior_lv}
+
+    def sample(self, prev: Tensor, prev_len: Tensor, trans_len: Tensor, curr_len: Tensor,
+               action: Tensor, style: Tensor, z_p: Tensor, z_c: Tensor) -> Tensor:
+        """generate() without input checks (what the ONNX graph computes); prev is (B, W, 315)."""
+        mu, lv = self.prior(prev, prev_len, action, style)
+        eps = z_c[:, None] if self.config.shared_latent else torch.stack((z_p, z_c), 1)  # (B, K, D)
+        return self.decode(prev, prev_len, trans_len, curr_len, L.reparameterize(mu, lv, eps))
+
+    @torch.no_grad()
+    def generate(self, prev: Tensor, prev_len: Tensor, trans_len: Tensor, curr_len: Tensor,
+                 action: Tensor, style: Tensor, z_p: Tensor, z_c: Tensor) -> Tensor:
+        """Prior sample. prev (B, Lp<=W, 315) canonicalized, left-aligned, frames [0, prev_len) valid;
+        z_p, z_c (B, D) standard normal (z_p unused with shared_latent).
+        Returns (B, W, 315): frames [0, trans_len+curr_len) are [T, S_c] in prev's canonical frame."""
+        c = self.config
+        if prev.dim() != 3 or prev.shape[2] != c.frame_dim or prev.shape[1] > c.window:
+            raise ValueError(f"MACVAE.generate: prev must be (B, <= {c.window}, {c.frame_dim}), got {tuple(prev.shape)}")
+        if prev.shape[1] < c.window:
+            prev = torch.nn.functional.pad(prev, (0, 0, 0, c.window - prev.shape[1]))
+        self._check(prev, prev_len, trans_len, curr_len, action, style)
+        for name, zz in (("z_p", z_p), ("z_c", z_c)):
+            if zz.shape != (prev.shape[0], c.latent):
+                raise ValueError(f"MACVAE.generate: {name} must be ({prev.shape[0]}, {c.latent}), got {tuple(zz.shape)}")
+        t = L.frame_index(prev.shape[0], c.window, prev.device)
+        prev = prev * (t < prev_len[:, None])[..., None].to(prev.dtype)
+        return self.sample(prev, prev_len, trans_len, curr_len, action, style, z_p, z_c)
+
+    def _check(self, window, prev_len, trans_len, curr_len, action, style, prev_action=None) -> None:
+        c = self.config
+        if window.dim() != 3 or window.shape[1:] != (c.window, c.frame_dim):
+            raise ValueError(f"MACVAE: window must be (B, {c.window}, {c.frame_dim}), got {tuple(window.shape)}")
+        L.check_lengths("MACVAE", c.window, prev_len=prev_len, trans_len=trans_len, curr_len=curr_len)
+        total = prev_len + trans_len + curr_len
+        if int(total.max()) > c.window:
+            raise ValueError(f"MACVAE: prev_len+trans_len+curr_len must be <= {c.window}, got {total.tolist()}")
+        if int(prev_len.min()) < 1 or int((trans_len + curr_len).min()) < 1:
+            raise ValueError(f"MACVAE: need prev_len >= 1 and trans_len+curr_len >= 1, got "
+                             f"{prev_len.tolist()}, {(trans_len + curr_len).tolist()}")
+        ids = {"action": (action, len(c.labels)), "style": (style, max(len(c.styles), 1))}
+        if prev_action is not None:
+            ids["prev_action"] = (prev_action, len(c.labels))
+        for name, (t, n) in ids.items():
+            if t.shape != prev_len.shape or t.is_floating_point():
+                raise ValueError(f"MACVAE: {name} must be an integer tensor of shape {tuple(prev_len.shape)}")
+            if t.numel() and (int(t.min()) < 0 or int(t.max()) >= n):
+                raise ValueError(f"MACVAE: {name} ids must lie in [0, {n}), got {t.tolist()}")

@@ -1,0 +1,162 @@
+"""MACVAE: shapes, masking, what each prior sees, ablation flags, checkpoints, errors."""
+
+import pytest
+import torch
+
+from export.models import MACVAE, MACVAEConfig, build_model, load_checkpoint, save_checkpoint
+from export.models import layers as L
+
+D = 32
+
+
+def tiny(**kw) -> MACVAE:
+    torch.manual_seed(0)
+    cfg = MACVAEConfig(labels=("walk", "kick", "wave"), styles=("calm", "angry"), d_model=D,
+                       n_heads=4, enc_layers=1, dec_layers=1, ff=64, dropout=0.0, **kw)
+    return MACVAE(cfg).eval()
+
+
+def inputs(b=3, seed=1):
+    g = torch.Generator().manual_seed(seed)
+    prev = torch.randn(b, 120, 315, generator=g)
+    lp = torch.tensor([30, 50, 10])[:b]
+    lt = torch.tensor([5, 3, 10])[:b]
+    lc = torch.tensor([40, 60, 100])[:b]
+    act = torch.tensor([0, 1, 2])[:b]
+    st = torch.tensor([0, 1, 1])[:b]
+    return prev, lp, lt, lc, act, st, torch.randn(b, D, generator=g), torch.randn(b, D, generator=g)
+
+
+def test_generate_shape_and_zero_tail():
+    m = tiny()
+    prev, lp, lt, lc, act, st, zp, zc = inputs()
+    out = m.generate(prev, lp, lt, lc, act, st, zp, zc)
+    assert out.shape == (3, 120, 315)
+    for i in range(3):
+        n = int(lt[i] + lc[i])
+        assert torch.all(out[i, n:] == 0)
+        assert torch.all(out[i, :n].abs().sum(-1) > 0)
+
+
+def test_frames_after_prev_len_are_ignored():
+    m = tiny()
+    prev, lp, lt, lc, act, st, zp, zc = inputs()
+    a = m.generate(prev, lp, lt, lc, act, st, zp, zc)
+    prev2 = prev.clone()
+    for i in range(3):
+        prev2[i, int(lp[i]):] = 100.0
+    b = m.generate(prev2, lp, lt, lc, act, st, zp, zc)
+    assert torch.allclose(a, b)
+    # a shorter prev tensor is padded, same result
+    c = m.generate(prev[:, :60], lp, lt, lc, act, st, zp, zc)
+    assert torch.allclose(a, c)
+
+
+@pytest.mark.parametrize("frames,sees_old", [(4, False), ("all", True)])
+def test_prevnet_window(frames, sees_old):
+    """PrevNet 4 sees only the last 4 frames of S_p; 'all' sees older frames too."""
+    m = tiny(prevnet_frames=frames)
+    prev, lp, lt, lc, act, st, zp, zc = inputs()
+    mu, _ = m.prior(prev, lp, act, st)
+    prev2 = prev.clone()
+    prev2[:, 0] += 1.0  # frame 0 is older than the last 4 frames of every S_p here (lp >= 10)
+    mu2, _ = m.prior(prev2, lp, act, st)
+    assert torch.allclose(mu[:, 1], mu2[:, 1])  # CurrNet never sees S_p
+    assert (not torch.allclose(mu[:, 0], mu2[:, 0])) == sees_old
+    prev3 = prev.clone()
+    prev3[torch.arange(3), lp - 1] += 1.0  # last frame: always seen
+    mu3, _ = m.prior(prev3, lp, act, st)
+    assert not torch.allclose(mu[:, 0], mu3[:, 0])
+
+
+def test_latents_drive_their_segments():
+    m = tiny()
+    prev, lp, lt, lc, act, st, zp, zc = inputs()
+    a = m.generate(prev, lp, lt, lc, act, st, zp, zc)
+    b = m.generate(prev, lp, lt, lc, act, st, zp, zc + 1.0)
+    assert not torch.allclose(a, b)
+    c = m.generate(prev, lp, lt, lc, act, st, zp + 1.0, zc)
+    assert not torch.allclose(a, c)
+
+
+def test_shared_latent_ignores_z_p():
+    m = tiny(shared_latent=True)
+    prev, lp, lt, lc, act, st, zp, zc = inputs()
+    a = m.generate(prev, lp, lt, lc, act, st, zp, zc)
+    b = m.generate(prev, lp, lt, lc, act, st, zp + 3.0, zc)
+    assert torch.allclose(a, b)
+    out = m(prev, lp, lt, lc, act, act, st)
+    assert out["post_mu"].shape == (3, 1, D) and out["prior_mu"].shape == (3, 1, D)
+
+
+def test_style_changes_prior_only_with_use_style():
+    prev, lp, lt, lc, act, st, zp, zc = inputs()
+    for use_style in (False, True):
+        m = tiny(use_style=use_style)
+        torch.nn.init.normal_(m.curr_lv.weight)
+        if use_style:
+            torch.nn.init.normal_(m.style_lv.weight)
+        a = m.generate(prev, lp, lt, lc, act, st, zp, zc)
+        b = m.generate(prev, lp, lt, lc, act, 1 - st, zp, zc)
+        assert torch.allclose(a, b) != use_style
+
+
+def test_training_pass_and_gradients():
+    m = tiny()
+    m.train()
+    prev, lp, lt, lc, act, st, _, _ = inputs()
+    out = m(prev, lp, lt, lc, act.flip(0), act, st)
+    assert out["motion"].shape == (3, 120, 315)
+    assert out["post_mu"].shape == (3, 2, D)
+    out["motion"].abs().mean().backward()
+    assert m.enc_in.weight.grad is not None and m.enc_in.weight.grad.abs().sum() > 0
+    assert m.post.conv.weight.grad.abs().sum() > 0
+
+
+def test_postprocessor_starts_as_identity():
+    m = tiny()
+    x = torch.randn(2, 120, 315)
+    assert torch.allclose(m.post(x), x, atol=1e-6)
+
+
+def test_layered_encoding_restarts_at_split():
+    split = torch.tensor([7, 0])
+    pe = L.layered_encoding(20, split, 16)
+    f = torch.arange(20).expand(2, 20)
+    assert torch.allclose(pe[..., :8], L.sinusoidal(f, 8))
+    assert torch.allclose(pe[0, 7:, 8:], L.sinusoidal(torch.arange(13)[None], 8)[0])
+    assert torch.allclose(pe[0, :7, 8:], L.sinusoidal(torch.arange(7)[None], 8)[0])
+    assert torch.allclose(pe[1, :, 8:], L.sinusoidal(f[:1], 8)[0])
+
+
+def test_checkpoint_roundtrip(tmp_path):
+    m = tiny(prevnet_frames="all", canon="zero")
+    path = str(tmp_path / "m.pt")
+    save_checkpoint(path, m, {"step": 3})
+    m2, cfg = load_checkpoint(path)
+    assert cfg == m.config and cfg.prevnet_frames == "all" and cfg.canon == "zero"
+    args = inputs()
+    assert torch.equal(m.generate(*args), m2.generate(*args))
+    assert isinstance(build_model(cfg), MACVAE)
+
+
+@pytest.mark.parametrize("bad,msg", [
+    (dict(lc=torch.tensor([40, 60, 120])), "<= 120"),
+    (dict(act=torch.tensor([0, 1, 3])), "action"),
+    (dict(lp=torch.tensor([0, 50, 10])), "prev_len"),
+    (dict(lt=torch.tensor([5.0, 3.0, 10.0])), "trans_len"),
+])
+def test_bad_input_errors(bad, msg):
+    m = tiny()
+    prev, lp, lt, lc, act, st, zp, zc = inputs()
+    vals = dict(lp=lp, lt=lt, lc=lc, act=act)
+    vals.update(bad)
+    with pytest.raises(ValueError, match=msg):
+        m.generate(prev, vals["lp"], vals["lt"], vals["lc"], vals["act"], st, zp, zc)
+
+
+def test_bad_config_errors():
+    with pytest.raises(ValueError, match="MACVAEConfig.*canon"):
+        MACVAEConfig(labels=("a",), canon="yaw")
+    with pytest.raises(ValueError, match="MACVAEConfig.*prevnet_frames"):
+        MACVAEConfig(labels=("a",), prevnet_frames=0)
