@@ -1,0 +1,362 @@
+"""The evaluation harness (DESIGN §7), like the paper, on the TEST split (real clips only).
+
+    python -m export.evaluate [--quick] [--corpus DIR] [--runs runs] [--out reports]
+
+Writes reports/eval.json (every metric a [mean, low, high] triple over repetitions, 95% t-interval;
+keys action.<method>.<metric>, transition.<method>.<metric>, long_term.<method>.<metric> = per-step
+lists), reports/eval.md and reports/eval/*.png (export/eval_report.py).
+
+Sections:
+- action: S_c of real train/test windows (reference rows), MACVAE's S_c given the real S_p of test
+  windows, ACTOR single-step: FID_train, FID_test, top1, top5, diversity, multimodality (+ foot height).
+- transition: the transition frames only (FID), peak jerk and area under the jerk curve in the
+  transition window, for real test windows, MACVAE (+ ablations) and ACTOR + interpolation (+ aligned).
+- long_term: recurrent steps over random walks of TEST-split label pairs: per step recognizer top-1,
+  transition FID, foot height and penetration; face-front vs zero canonicalization and the baselines.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from . import baselines, metrics
+from .eval_data import FOOT_JOINTS, EvalData, Windows
+from .rollout import macvae_step, multiact
+
+MACVAE_METHODS = ("macvae", "macvae_zero_canon", "macvae_prevnet_all", "macvae_shared_latent")
+INTERP_METHODS = ("actor_interp", "actor_interp_aligned")
+LONG_TERM_METHODS = ("macvae", "macvae_zero_canon", "actor_interp", "actor_interp_aligned")
+CHECKPOINT_NAMES = ("last.pt", "model.pt", "checkpoint.pt", "best.pt")
+
+
+@dataclass
+class Settings:
+    reps: int = 10
+    cap_per_label: int = 40  # windows per label in each generated / reference sample
+    long_steps: int = 20
+    long_sequences: int = 64
+    seed: int = 0
+    jerk_context: int = 10  # frames before/after the transition start in the jerk curve plot
+    quick: bool = False
+
+
+QUICK = Settings(reps=2, cap_per_label=6, long_steps=4, long_sequences=6, quick=True)
+
+
+class Recognize:
+    """Recognizer logits/features of lists of world-frame motions (FK through EvalData)."""
+
+    def __init__(self, recognizer, data: EvalData):
+        self.model, self.data = recognizer, data
+        self.max_len = recognizer.config.max_len
+        if list(recognizer.config.labels) != list(data.labels):
+            raise ValueError(f"evaluate: recognizer labels {recognizer.config.labels} differ from the corpus "
+                             f"labels {data.labels}")
+
+    def __call__(self, motions: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        j, ln = self.data.joints(motions, self.max_len)
+        return self.model.predict(j, ln)
+
+
+def _capped(labels: np.ndarray, cap: int, rng: np.random.Generator, eligible: np.ndarray | None = None) -> np.ndarray:
+    """Random indices, at most `cap` per label (the official test_per_label sampling)."""
+    idx = np.flatnonzero(eligible) if eligible is not None else np.arange(len(labels))
+    idx = rng.permutation(idx)
+    out, count = [], {}
+    for i in idx:
+        c = int(labels[i])
+        if count.get(c, 0) < cap:
+            count[c] = count.get(c, 0) + 1
+            out.append(i)
+    return np.sort(np.array(out, np.int64))
+
+
+def _generate_windows(name: str, model, actor, w: Windows, idx: np.ndarray, gen: torch.Generator,
+                      batch: int = 256) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """[S_p, T, S_c] for the windows idx: MACVAE variants get the real S_p; the interpolation
+    baselines generate S_p and S_c with ACTOR; 'actor' gives (None, None, S_c) single steps."""
+    out = []
+    for s in range(0, len(idx), batch):
+        ii = idx[s:s + batch]
+        if name in MACVAE_METHODS:
+            prev = [w.part(i, "prev") for i in ii]
+            t, c = macvae_step(model, prev, w.action[ii], w.trans_len[ii], w.curr_len[ii], w.style[ii], gen)
+            out += list(zip(prev, t, c))
+        elif name in INTERP_METHODS:
+            out += baselines.actor_interp(actor, w.prev_action[ii], w.action[ii], w.prev_len[ii], w.trans_len[ii],
+                                          w.curr_len[ii], w.style[ii], gen, aligned=name == "actor_interp_aligned")
+        elif name == "actor":
+            from .rollout import actor_step
+            out += [(None, None, c) for c in actor_step(actor, w.action[ii], w.curr_len[ii], w.style[ii], gen)]
+        else:
+            raise ValueError(f"evaluate: unknown method {name!r}")
+    return out
+
+
+def _action_row(logits, feats, labels, ref_train, ref_test, rng, foot) -> dict[str, float]:
+    k5 = min(5, logits.shape[1])
+    return {"fid_train": metrics.fid(feats, ref_train), "fid_test": metrics.fid(feats, ref_test),
+            "top1": metrics.topk_accuracy(logits, labels, 1), "top5": metrics.topk_accuracy(logits, labels, k5),
+            "diversity": metrics.diversity(feats, rng), "multimodality": metrics.multimodality(feats, labels, rng),
+            "foot_height": foot[0], "penetration": foot[1]}
+
+
+def _foot(data: EvalData, motions: list[np.ndarray]) -> tuple[float, float]:
+    j, ln = data.joints(motions)
+    hp = np.array([metrics.foot_height(j[i, :ln[i]], FOOT_JOINTS) for i in range(len(ln))])
+    return float(hp[:, 0].mean()), float(hp[:, 1].mean())
+
+
+def _transition_stats(data: EvalData, rec: Recognize, triples, fps: float, context: int):
+    """Transition features (N, F), per-sample (peak, area) jerk and jerk curves around the start."""
+    full = [np.concatenate([p, t, c]) for p, t, c in triples]
+    j, ln = data.joints(full)
+    starts = np.array([len(p) for p, _, _ in triples])
+    ends = starts + np.array([len(t) for _, t, _ in triples])
+    jerk = np.array([metrics.transition_jerk(j[i, :ln[i]], int(starts[i]), int(ends[i]), fps)
+                     for i in range(len(full))])
+    trans_j = [j[i, starts[i]:ends[i]] for i in range(len(full))]
+    tlen = ends - starts
+    tj = np.zeros((len(full), int(tlen.max()), j.shape[2], 3), np.float32)
+    for i, x in enumerate(trans_j):
+        tj[i, :len(x)] = x
+    _, feats = rec.model.predict(tj, tlen)
+    curves = np.full((len(full), 2 * context + 20), np.nan)
+    for i in range(len(full)):
+        c = metrics.jerk_curve(j[i, :ln[i]], fps)  # entry e covers frames e..e+3, centred at e+1.5
+        for k in range(curves.shape[1]):
+            e = int(starts[i]) - context + k - 1
+            if 0 <= e < len(c):
+                curves[i, k] = c[e]
+    return feats, jerk, curves
+
+
+def label_walks(pairs: np.ndarray, n: int, steps: int, rng: np.random.Generator) -> np.ndarray:
+    """(n, steps) label sequences: random walks over the (prev, next) pairs seen in the test split."""
+    succ: dict[int, list[int]] = {}
+    for a, b in pairs:
+        succ.setdefault(int(a), []).append(int(b))
+    succ = {a: sorted(set(v)) for a, v in succ.items()}
+    if not succ:
+        raise ValueError("evaluate.label_walks: no label pairs")
+    starts = sorted(succ)
+    out = np.zeros((n, steps), np.int64)
+    for i in range(n):
+        cur = int(rng.choice(starts))
+        out[i, 0] = cur
+        for k in range(1, steps):
+            nxt = succ.get(cur)
+            cur = int(rng.choice(nxt)) if nxt else int(rng.choice(starts))  # dead end: restart
+            out[i, k] = cur
+    return out
+
+
+def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print) -> dict:
+    """All three sections. models: name -> model for 'actor' and the MACVAE variants present."""
+    t0 = time.time()
+    rng = np.random.default_rng(settings.seed)
+    gen = torch.Generator().manual_seed(settings.seed)
+    rec = Recognize(recognizer, data)
+    fps = float(recognizer.config.fps)
+    train_w, test_w = data.windows["train"], data.windows["test"]
+    methods = [m for m in MACVAE_METHODS if m in models]
+    actor = models.get("actor")
+    if actor is not None:
+        methods += ["actor", *INTERP_METHODS]
+    log(f"evaluate: methods {methods}; windows train {len(train_w)} test {len(test_w)}")
+    # real references, features computed once
+    real = {}
+    for split, w in (("train", train_w), ("test", test_w)):
+        lg, ft = rec([w.part(i, "curr") for i in range(len(w))])
+        has_t = w.trans_len > 0
+        tf, tjerk, tcurves = _transition_stats(
+            data, rec, [(w.part(i, "prev"), w.part(i, "trans"), w.part(i, "curr")) for i in np.flatnonzero(has_t)],
+            fps, settings.jerk_context)
+        real[split] = {"logits": lg, "feats": ft, "has_t": has_t, "t_feats": tf, "t_jerk": tjerk,
+                       "t_curves": tcurves, "t_index": np.flatnonzero(has_t)}
+    log(f"evaluate: real features in {time.time() - t0:.0f}s")
+    per_rep: dict[str, list[float]] = {}
+
+    def add(key: str, value: float) -> None:
+        per_rep.setdefault(key, []).append(float(value))
+
+    curves: dict[str, np.ndarray] = {"real_test": np.nanmean(real["test"]["t_curves"], 0)}
+    for r in range(settings.reps):
+        tr = time.time()
+        gen_idx = _capped(test_w.action, settings.cap_per_label, rng)
+        ref_tr = _capped(train_w.action, settings.cap_per_label, rng)
+        ref_te = _capped(test_w.action, settings.cap_per_label, rng)
+        real_tr_idx = _capped(train_w.action, settings.cap_per_label, rng)
+        ref_t_tr = _capped(train_w.action, settings.cap_per_label, rng, train_w.trans_len > 0)
+        ref_t_te = _capped(test_w.action, settings.cap_per_label, rng, test_w.trans_len > 0)
+        f_ref_tr, f_ref_te = real["train"]["feats"][ref_tr], real["test"]["feats"][ref_te]
+        pos = {s: {int(k): n for n, k in enumerate(real[s]["t_index"])} for s in ("train", "test")}
+        ft_ref_tr = real["train"]["t_feats"][[pos["train"][i] for i in ref_t_tr]]
+        ft_ref_te = real["test"]["t_feats"][[pos["test"][i] for i in ref_t_te]]
+        for name, w, idx, split in (("real_train", train_w, real_tr_idx, "train"), ("real_test", test_w, gen_idx, "test")):
+            row = _action_row(real[split]["logits"][idx], real[split]["feats"][idx], w.action[idx], f_ref_tr, f_ref_te,
+                              rng, _foot(data, [w.part(i, "curr") for i in idx]))
+            for k, v in row.items():
+                add(f"action.{name}.{k}", v)
+        t_gen = np.array([i for i in gen_idx if test_w.trans_len[i] > 0], np.int64)
+        rt = real["test"]
+        sel = [pos["test"][i] for i in t_gen]
+        add("transition.real_test.fid_train", metrics.fid(rt["t_feats"][sel], ft_ref_tr))
+        add("transition.real_test.fid_test", metrics.fid(rt["t_feats"][sel], ft_ref_te))
+        add("transition.real_test.peak_jerk", rt["t_jerk"][sel, 0].mean())
+        add("transition.real_test.jerk_area", rt["t_jerk"][sel, 1].mean())
+        for name in methods:
+            out = _generate_windows(name, models.get(name), actor, test_w, gen_idx, gen)
+            sc = [c for _, _, c in out]
+            lg, ft = rec(sc)
+            row = _action_row(lg, ft, test_w.action[gen_idx], f_ref_tr, f_ref_te, rng, _foot(data, sc))
+            if name in MACVAE_METHODS or name == "actor":
+                for k, v in row.items():
+                    add(f"action.{name}.{k}", v)
+            if name == "actor":
+                continue
+            keep = [n for n, i in enumerate(gen_idx) if test_w.trans_len[i] > 0]
+            tf, tjerk, tcurves = _transition_stats(data, rec, [out[n] for n in keep], fps, settings.jerk_context)
+            add(f"transition.{name}.fid_train", metrics.fid(tf, ft_ref_tr))
+            add(f"transition.{name}.fid_test", metrics.fid(tf, ft_ref_te))
+            add(f"transition.{name}.peak_jerk", tjerk[:, 0].mean())
+            add(f"transition.{name}.jerk_area", tjerk[:, 1].mean())
+            if r == 0:
+                curves[name] = np.nanmean(tcurves, 0)
+        log(f"evaluate: repetition {r + 1}/{settings.reps} action+transition in {time.time() - tr:.0f}s")
+    results = {k: metrics.mean_interval(v) for k, v in per_rep.items()}
+    results.update(_long_term(data, rec, models, settings, rng, gen, real, log))
+    results["meta"] = {"settings": asdict(settings), "labels": list(data.labels), "methods": methods,
+                       "windows": {"train": len(train_w), "test": len(test_w)}, "fps": fps,
+                       "seconds": time.time() - t0, "source": data.source,
+                       "jerk_curves": {k: [None if np.isnan(x) else float(x) for x in v] for k, v in curves.items()},
+                       "jerk_curve_offset": -settings.jerk_context}
+    results["checks"] = checks(results)
+    return results
+
+
+def _long_term(data, rec, models, settings, rng, gen, real, log) -> dict:
+    test_w = data.windows["test"]
+    actor = models.get("actor")
+    if actor is None:
+        return {}
+    pairs = np.stack([test_w.prev_action, test_w.action], 1)
+    tl, al = data.mean_lengths("test")
+    methods = [m for m in LONG_TERM_METHODS if m in models or m in INTERP_METHODS]
+    steps = settings.long_steps
+    vals: dict[str, np.ndarray] = {}
+    for r in range(settings.reps):
+        tr = time.time()
+        labels = label_walks(pairs, settings.long_sequences, steps, rng)
+        ref = _capped(test_w.action, settings.cap_per_label, rng, test_w.trans_len > 0)
+        pos = {int(k): n for n, k in enumerate(real["test"]["t_index"])}
+        ft_ref = real["test"]["t_feats"][[pos[i] for i in ref]]
+        for name in methods:
+            if name in INTERP_METHODS:
+                seqs = baselines.interp_rollout(actor, labels, tl, al, gen, aligned=name == "actor_interp_aligned")
+            else:
+                seqs = multiact(actor, models[name], labels, tl, al, gen)
+            for k in range(steps):
+                acts = [m.action(k) for m in seqs]
+                lg, _ = rec(acts)
+                h, p = _foot(data, acts)
+                row = {"top1": metrics.topk_accuracy(lg, labels[:, k], 1), "foot_height": h, "penetration": p,
+                       "transition_fid": np.nan}
+                if k > 0:
+                    trans = [m.transition(k) for m in seqs if len(m.transition(k))]
+                    if len(trans) >= 2:
+                        _, tf = rec(trans)
+                        row["transition_fid"] = metrics.fid(tf, ft_ref)
+                for key, v in row.items():
+                    vals.setdefault(f"long_term.{name}.{key}", np.full((settings.reps, steps), np.nan))[r, k] = v
+        log(f"evaluate: repetition {r + 1}/{settings.reps} long-term in {time.time() - tr:.0f}s")
+    out = {}
+    for key, v in vals.items():
+        out[key] = [None if np.isnan(v[:, k]).any() else metrics.mean_interval(v[:, k]) for k in range(steps)]
+    return out
+
+
+def checks(res: dict) -> dict:
+    """The issue's three checks, each {pass, value, threshold, text} (absent inputs -> pass None)."""
+    def get(key, i=None):
+        v = res.get(key)
+        if v is None:
+            return None
+        v = v[i] if i is not None else v
+        return None if v is None else v[0]
+
+    out = {}
+    m, a = get("transition.macvae.fid_test"), get("transition.actor_interp.fid_test")
+    out["transition_fid"] = _check(m, None if a is None else a / 3, "<=",
+                                   "MACVAE transition FID_test <= 1/3 of ACTOR + linear interpolation's")
+    m, r = get("action.macvae.top1"), get("action.real_test.top1")
+    out["action_top1"] = _check(m, None if r is None else 0.8 * r, ">=", "MACVAE top-1 >= 0.8 x real test top-1")
+    lt = res.get("long_term.macvae.top1")
+    s2 = get("long_term.macvae.top1", 1) if lt and len(lt) > 1 else None
+    sl = get("long_term.macvae.top1", len(lt) - 1) if lt else None
+    out["long_term_top1"] = _check(sl, None if s2 is None else 0.8 * s2, ">=",
+                                   f"long-term top-1 at step {len(lt) if lt else '?'} >= 0.8 x step 2's")
+    return out
+
+
+def _check(value, threshold, op, text) -> dict:
+    if value is None or threshold is None:
+        return {"pass": None, "value": value, "threshold": threshold, "text": text}
+    ok = value <= threshold if op == "<=" else value >= threshold
+    return {"pass": bool(ok), "value": value, "threshold": threshold, "op": op, "text": text}
+
+
+def find_checkpoint(folder: Path) -> Path | None:
+    for n in CHECKPOINT_NAMES:
+        if (folder / n).is_file():
+            return folder / n
+    pts = sorted(folder.glob("*.pt")) if folder.is_dir() else []
+    return pts[-1] if pts else None
+
+
+def main(argv: list[str] | None = None) -> None:
+    from .eval_data import load_eval_data
+    from .eval_report import write_report
+    from .models import load_checkpoint
+    from .recognizer import load_recognizer
+
+    ap = argparse.ArgumentParser(description="Evaluate MultiAct Web models like the paper.")
+    ap.add_argument("--quick", action="store_true", help="2 repetitions, few windows, 4 long-term steps")
+    ap.add_argument("--corpus", default=None)
+    ap.add_argument("--runs", default="runs")
+    ap.add_argument("--out", default="reports")
+    ap.add_argument("--reps", type=int, default=None)
+    ap.add_argument("--threads", type=int, default=1)
+    args = ap.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    settings = QUICK if args.quick else Settings()
+    if args.reps:
+        settings.reps = args.reps
+    runs = Path(args.runs)
+    recognizer, _ = load_recognizer(runs / "recognizer" / "recognizer.pt")
+    models, used = {}, {}
+    for name in ("actor", *MACVAE_METHODS):
+        ck = find_checkpoint(runs / name)
+        if ck is None:
+            print(f"evaluate: no checkpoint under {runs / name}; {name} left out")
+            continue
+        models[name], _ = load_checkpoint(str(ck))
+        used[name] = str(ck)
+    data = load_eval_data(args.corpus)
+    res = run(data, recognizer, models, settings)
+    res["meta"]["checkpoints"] = used
+    out = Path(args.out)
+    write_report(res, out)
+    for c in res["checks"].values():
+        print(("PASS" if c["pass"] else "FAIL" if c["pass"] is not None else "N/A "), c["text"], c["value"], c["threshold"])
+
+
+if __name__ == "__main__":
+    main()
