@@ -189,8 +189,13 @@ def body_mesh(verts: np.ndarray, groups: dict) -> tuple[np.ndarray, np.ndarray, 
     return keep, verts[keep], remap[tris]
 
 
-def skin_weights(weights: dict, keep: np.ndarray, num_obj_verts: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per kept vertex: top-4 (SMPL-H joint index, weight), renormalised to sum 1."""
+def skin_weights(weights: dict, keep: np.ndarray, num_obj_verts: int,
+                 x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per kept vertex: top-4 (SMPL-H joint index, weight), renormalised to sum 1.
+
+    x (N,) is the kept vertices' x in metres: stray weights (<= 0.005 in base.obj) on joints of the
+    other side, for vertices more than 2 cm off the midline, are dropped. Empty slots get index 0.
+    """
     dense = np.zeros((num_obj_verts, NUM_JOINTS), dtype=np.float64)
     for bone, pairs in weights.items():
         if not pairs:
@@ -200,11 +205,15 @@ def skin_weights(weights: dict, keep: np.ndarray, num_obj_verts: int) -> tuple[n
         ids = np.asarray([p[0] for p in pairs], dtype=np.int64)
         dense[ids, JOINT_INDEX[BONE_TO_JOINT[bone]]] += np.asarray([p[1] for p in pairs])
     dense = dense[keep]
+    side = np.array([1.0 if n.startswith("left_") else -1.0 if n.startswith("right_") else 0.0 for n in JOINT_NAMES])
+    stray = (side[None, :] * np.sign(x)[:, None] < 0) & (np.abs(x)[:, None] > 0.02)  # (N, 52)
+    dense[stray] = 0.0
     order = np.argsort(-dense, axis=1, kind="stable")[:, :INFLUENCES]  # (N, 4)
     w = np.take_along_axis(dense, order, 1)
     total = w.sum(1, keepdims=True)
     if (total <= 0).any():
         raise ValueError(f"body: {int((total <= 0).sum())} body vertices have no skin weight")
+    order[w <= 0] = 0
     return order.astype(np.uint16), w / total
 
 
@@ -336,8 +345,8 @@ def build_body(wheel: Path) -> BodyAsset:
     obj_verts, groups = parse_obj(src["obj"])
     heads, tails = rig_skeleton(src["rig"], obj_verts, groups)
     keep, verts, faces = body_mesh(obj_verts, groups)
-    idx, w = skin_weights(src["weights"], keep, len(obj_verts))
     m = OBJ_TO_METRES
+    idx, w = skin_weights(src["weights"], keep, len(obj_verts), verts[:, 0] * m)
     joints, posed = repose(heads * m, verts * m, idx, w, tpose_rotations(heads * m, tails * m))
     origin = joints[0].copy()
     joints, posed = joints - origin, posed - origin
