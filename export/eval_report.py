@@ -49,6 +49,10 @@ def _mean(res, key, step=None):
     return v[0]
 
 
+def _n(x) -> str:
+    return "n/a" if x is None else f"{x:.4g}"
+
+
 def _claim(text: str, holds: bool | None, figures: str) -> str:
     verdict = "n/a (missing inputs)" if holds is None else ("holds" if holds else "does NOT hold")
     return f"- {text}: **{verdict}** ({figures})"
@@ -58,14 +62,14 @@ def claims(res: dict) -> list[str]:
     out = []
     m, a = _mean(res, "transition.macvae.fid_test"), _mean(res, "transition.actor_interp.fid_test")
     out.append(_claim("MACVAE transitions are more realistic than ACTOR + linear interpolation (FID_test)",
-                      None if m is None or a is None else m < a, f"{m} vs {a}"))
+                      None if m is None or a is None else m < a, f"{_n(m)} vs {_n(a)}"))
     al = _mean(res, "transition.actor_interp_aligned.fid_test")
     out.append(_claim("MACVAE beats ACTOR + interpolation after aligning too (transition FID_test)",
-                      None if m is None or al is None else m < al, f"{m} vs {al}"))
+                      None if m is None or al is None else m < al, f"{_n(m)} vs {_n(al)}"))
     pj, pr = _mean(res, "transition.macvae.peak_jerk"), _mean(res, "transition.real_test.peak_jerk")
     pa = _mean(res, "transition.actor_interp.peak_jerk")
     out.append(_claim("MACVAE's peak transition jerk is closer to real than ACTOR + interpolation's",
-                      None if None in (pj, pr, pa) else abs(pj - pr) < abs(pa - pr), f"macvae {pj}, interp {pa}, real {pr}"))
+                      None if None in (pj, pr, pa) else abs(pj - pr) < abs(pa - pr), f"macvae {_n(pj)}, interp {_n(pa)}, real {_n(pr)}"))
     for step_key, text in (("top1", "Face-front keeps long-term accuracy above zero-canonicalization at the last step"),
                            ("foot_height", "Face-front keeps the feet nearer the ground than zero-canonicalization at the last step")):
         lt = res.get(f"long_term.macvae.{step_key}")
@@ -75,19 +79,19 @@ def claims(res: dict) -> list[str]:
             ref = _mean(res, "action.real_test.foot_height")
             if step_key == "top1":
                 holds = None if f is None or z is None else f > z
-                fig = f"step {last + 1}: face-front {f}, zero {z}"
+                fig = f"step {last + 1}: face-front {_n(f)}, zero {_n(z)}"
             else:
                 holds = None if None in (f, z, ref) else abs(f - ref) < abs(z - ref)
-                fig = f"step {last + 1}: face-front {f} m, zero {z} m, real test {ref} m"
+                fig = f"step {last + 1}: face-front {_n(f)} m, zero {_n(z)} m, real test {_n(ref)} m"
             out.append(_claim(text, holds, fig))
     d, p, s = (_mean(res, f"transition.{k}.fid_test") for k in ("macvae", "macvae_prevnet_all", "macvae_shared_latent"))
     out.append(_claim("PrevNet on the last 4 frames beats PrevNet on the whole S_p (transition FID_test)",
-                      None if d is None or p is None else d < p, f"{d} vs {p}"))
+                      None if d is None or p is None else d < p, f"{_n(d)} vs {_n(p)}"))
     out.append(_claim("Separate transition/action latents beat one shared latent (transition FID_test)",
-                      None if d is None or s is None else d < s, f"{d} vs {s}"))
+                      None if d is None or s is None else d < s, f"{_n(d)} vs {_n(s)}"))
     d1, s1 = _mean(res, "action.macvae.top1"), _mean(res, "action.macvae_shared_latent.top1")
     out.append(_claim("Separate latents keep action accuracy at least as high as a shared latent",
-                      None if d1 is None or s1 is None else d1 >= s1, f"{d1} vs {s1}"))
+                      None if d1 is None or s1 is None else d1 >= s1, f"{_n(d1)} vs {_n(s1)}"))
     return out
 
 
@@ -104,6 +108,7 @@ def _plot_steps(res: dict, metric: str, ylabel: str, path: Path, ref: float | No
     if ref is not None:
         ax.axhline(ref, color="k", ls="--", lw=1, label="real test")
     ax.set_xlabel("recurrent step")
+    ax.xaxis.get_major_locator().set_params(integer=True)
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
@@ -167,7 +172,7 @@ def write_report(res: dict, out: str | Path) -> None:
     lines += ["## Checks", ""]
     for c in res.get("checks", {}).values():
         tag = "PASS" if c["pass"] else ("FAIL" if c["pass"] is not None else "N/A")
-        lines.append(f"- **{tag}** {c['text']}: value {c['value']}, threshold {c['threshold']}")
+        lines.append(f"- **{tag}** {c['text']}: value {_n(c['value'])}, threshold {_n(c['threshold'])}")
     lines += ["", "## Paper claims on our data", ""] + claims(res)
     lines += ["", "## Action (S_c)", "", "MACVAE variants get the real S_p of test windows; ACTOR generates one action.",
               "foot_height / penetration: mean over frames of the lowest foot joint's height above z = 0 / depth below it (m).", ""]

@@ -78,6 +78,11 @@ def _capped(labels: np.ndarray, cap: int, rng: np.random.Generator, eligible: np
     return np.sort(np.array(out, np.int64))
 
 
+def _style(model, style: np.ndarray) -> np.ndarray:
+    """Style ids for a model: the corpus ids if it is style-conditioned, else 0."""
+    return style if getattr(model.config, "use_style", False) else np.zeros_like(style)
+
+
 def _generate_windows(name: str, model, actor, w: Windows, idx: np.ndarray, gen: torch.Generator,
                       batch: int = 256) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """[S_p, T, S_c] for the windows idx: MACVAE variants get the real S_p; the interpolation
@@ -87,14 +92,17 @@ def _generate_windows(name: str, model, actor, w: Windows, idx: np.ndarray, gen:
         ii = idx[s:s + batch]
         if name in MACVAE_METHODS:
             prev = [w.part(i, "prev") for i in ii]
-            t, c = macvae_step(model, prev, w.action[ii], w.trans_len[ii], w.curr_len[ii], w.style[ii], gen)
+            t, c = macvae_step(model, prev, w.action[ii], w.trans_len[ii], w.curr_len[ii],
+                               _style(model, w.style[ii]), gen)
             out += list(zip(prev, t, c))
         elif name in INTERP_METHODS:
             out += baselines.actor_interp(actor, w.prev_action[ii], w.action[ii], w.prev_len[ii], w.trans_len[ii],
-                                          w.curr_len[ii], w.style[ii], gen, aligned=name == "actor_interp_aligned")
+                                          w.curr_len[ii], _style(actor, w.style[ii]), gen,
+                                          aligned=name == "actor_interp_aligned")
         elif name == "actor":
             from .rollout import actor_step
-            out += [(None, None, c) for c in actor_step(actor, w.action[ii], w.curr_len[ii], w.style[ii], gen)]
+            out += [(None, None, c) for c in actor_step(actor, w.action[ii], w.curr_len[ii],
+                                                        _style(actor, w.style[ii]), gen)]
         else:
             raise ValueError(f"evaluate: unknown method {name!r}")
     return out
@@ -166,6 +174,10 @@ def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print)
     rec = Recognize(recognizer, data)
     fps = float(recognizer.config.fps)
     train_w, test_w = data.windows["train"], data.windows["test"]
+    for name, model in models.items():
+        if list(model.config.labels) != list(data.labels):
+            raise ValueError(f"evaluate: {name} labels {list(model.config.labels)} differ from the corpus labels "
+                             f"{list(data.labels)}")
     methods = [m for m in MACVAE_METHODS if m in models]
     actor = models.get("actor")
     if actor is not None:
@@ -258,11 +270,15 @@ def _long_term(data, rec, models, settings, rng, gen, real, log) -> dict:
         ref = _capped(test_w.action, settings.cap_per_label, rng, test_w.trans_len > 0)
         pos = {int(k): n for n, k in enumerate(real["test"]["t_index"])}
         ft_ref = real["test"]["t_feats"][[pos[i] for i in ref]]
+        style = rng.choice(test_w.style, size=settings.long_sequences)  # one style per sequence
         for name in methods:
             if name in INTERP_METHODS:
-                seqs = baselines.interp_rollout(actor, labels, tl, al, gen, aligned=name == "actor_interp_aligned")
+                seqs = baselines.interp_rollout(actor, labels, tl, al, gen, aligned=name == "actor_interp_aligned",
+                                                style=_style(actor, style))
             else:
-                seqs = multiact(actor, models[name], labels, tl, al, gen)
+                if getattr(models[name].config, "use_style", False) != getattr(actor.config, "use_style", False):
+                    raise ValueError(f"evaluate: {name} and actor disagree on use_style")
+                seqs = multiact(actor, models[name], labels, tl, al, gen, style=_style(actor, style))
             for k in range(steps):
                 acts = [m.action(k) for m in seqs]
                 lg, _ = rec(acts)
