@@ -136,9 +136,9 @@ export class Viewer {
     if (motion.numFrames * 315 !== motion.frames.length) {
       throw new RangeError(`Viewer.setMotion: numFrames ${motion.numFrames} does not match frames length ${motion.frames.length}`);
     }
-    this.player.pause();
+    // setFrames validates before it replaces anything: a bad motion leaves the current one playing.
     this.player.setFrames(motion.frames, opts.startFrame ?? 0);
-    if (opts.autoplay ?? this.autoplay) this.player.play();
+    if (opts.autoplay ?? this.autoplay) this.player.play(); else this.player.pause();
     this.poseBody();
     if (this.skinned) { this.rootThree(this.root); this.rig.snap(this.root); }
   }
@@ -226,7 +226,8 @@ export class Viewer {
 
   private tick(t: number): void {
     this.timer.update(t);
-    const dt = Math.min(this.timer.getDelta(), 0.1);
+    // Clamp: the first rAF timestamp may precede the timer start; a hidden tab returns a long gap.
+    const dt = Math.max(0, Math.min(this.timer.getDelta(), 0.1));
     this.player.advance(dt);
     if (this.interpolate && this.player.playing) this.needsPose = true;
     this.poseBody();

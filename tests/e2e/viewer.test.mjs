@@ -1,0 +1,79 @@
+/**
+ * The first page, end to end, on the built bundle: the body is drawn, a dropped AMASS npz plays,
+ * a malformed file shows a visible error and leaves the playing motion alone.
+ * Run: npm run test:e2e   (node --test tests/e2e/)
+ */
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { after, before, describe, it } from 'node:test';
+import { decodePng, diffPixels, dropFile, frames, ROOT, startApp } from './harness.mjs';
+
+const FIXTURE = path.join(ROOT, 'tests/fixtures/amass_walk_30fps.npz');
+
+describe('viewer page', { timeout: 240_000 }, () => {
+  let app;
+  before(async () => { app = await startApp(); });
+  after(async () => { await app?.close(); });
+
+  it('draws the body in its rest pose with no console errors', async () => {
+    const { page, errors } = await app.open();
+    await frames(page, 3);
+    const box = await page.evaluate(() => window.__multiact.bodyScreenBox());
+    assert.ok(box && box.width > 20 && box.height > 60, `body screen box too small: ${JSON.stringify(box)}`);
+    const canvas = await page.locator('canvas.viewer-canvas').boundingBox();
+    const rect = { x: box.x + canvas.x, y: box.y + canvas.y, width: box.width, height: box.height };
+    const shown = decodePng(await app.screenshot(page, 'rest-pose'));
+    await page.evaluate(() => window.__multiact.setBodyVisible(false));
+    await frames(page, 3);
+    const hidden = decodePng(await app.screenshot(page, 'rest-pose-hidden'));
+    await page.evaluate(() => window.__multiact.setBodyVisible(true));
+    const d = diffPixels(shown, hidden, rect);
+    // The body must cover a real share of the box around its joints (a T-pose is mostly empty space
+    // between the arms; measured with the MakeHuman body: see the report).
+    assert.ok(d.changed > 0.05 * d.total, `only ${d.changed} of ${d.total} pixels in the body box change when the body is hidden`);
+    const status = await page.evaluate(() => window.__multiact.status());
+    assert.equal(status.error, false, status.text);
+    assert.match(status.text, /rest pose/);
+    assert.deepEqual(errors, []);
+  });
+
+  it('plays a dropped AMASS npz; garbage shows an error and the motion keeps playing', async () => {
+    const { page, errors } = await app.open();
+    assert.equal(await page.evaluate(() => window.__multiact.numFrames()), 0);
+    await dropFile(page, '#stage', fs.readFileSync(FIXTURE), 'walk.npz');
+    await page.waitForFunction(() => window.__multiact.numFrames() > 0, null, { timeout: 10_000 });
+    const n = await page.evaluate(() => window.__multiact.numFrames());
+    // 45 frames at 30 fps = 1.5 s; at 20 fps that is 30 frames (give or take the resampler's end rule).
+    assert.ok(Math.abs(n - 30) <= 1, `resampled to ${n} frames, expected about 30`);
+    const status = await page.evaluate(() => window.__multiact.status());
+    assert.equal(status.error, false, status.text);
+    assert.match(status.text, /walk\.npz/);
+
+    const a = decodePng(await app.screenshot(page, 'dropped-a'));
+    const f0 = await page.evaluate(() => window.__multiact.frame());
+    await page.waitForTimeout(400);
+    const b = decodePng(await app.screenshot(page, 'dropped-b'));
+    const f1 = await page.evaluate(() => window.__multiact.frame());
+    assert.notEqual(f0, f1, 'the frame counter did not move');
+    const moved = diffPixels(a, b);
+    assert.ok(moved.changed > 500, `only ${moved.changed} pixels changed while playing`);
+
+    await dropFile(page, '#stage', Buffer.from('this is not an npz file, just text'), 'garbage.npz');
+    await page.waitForFunction(() => window.__multiact.status().error, null, { timeout: 5_000 });
+    const err = await page.evaluate(() => window.__multiact.status());
+    assert.match(err.text, /garbage\.npz/);
+    assert.match(err.text, /npy|npz|zip/i, `the message should name the parser at fault: ${err.text}`);
+    const visible = await page.locator('#status').isVisible();
+    assert.ok(visible, 'the status element is not visible');
+    assert.equal(await page.locator('#status').getAttribute('role'), 'status');
+    await app.screenshot(page, 'dropped-garbage');
+    assert.equal(await page.evaluate(() => window.__multiact.numFrames()), n, 'the garbage replaced the motion');
+    const g0 = await page.evaluate(() => window.__multiact.frame());
+    await page.waitForTimeout(400);
+    const g1 = await page.evaluate(() => window.__multiact.frame());
+    assert.ok(await page.evaluate(() => window.__multiact.playing()), 'playback stopped after the bad file');
+    assert.notEqual(g0, g1, 'the previous motion stopped playing');
+    assert.deepEqual(errors, []);
+  });
+});
