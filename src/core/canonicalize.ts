@@ -1,0 +1,112 @@
+/**
+ * Face-front and zero canonicalization (DESIGN §4) of a motion (T*315 frames) about an anchor frame a.
+ *   face-front: R_a = Rz(α) Ry(β) Rx(γ), C = Rz(α)^T (yaw only; pitch and roll stay)
+ *   zero:       C = R_a^T
+ *   every frame: R_i' = C R_i, x_i' = C (x_i - x_a); joint rotations unchanged.
+ *   inverse:     R_i = C^T R_i', x_i = C^T x_i' + x_a.
+ */
+import { FRAME_DIM, TRANS_OFFSET, frameCount } from './frame';
+import { matMul, matMulTransA, matTranspose, rot6dToMatrix, rotZ, yawZYX } from './rotations';
+
+export interface Canonicalized {
+  /** Canonical frames, T*315. */
+  frames: Float32Array;
+  /** The canonicalizing rotation C, 3x3 row-major. */
+  C: Float32Array;
+  /** The anchor translation x_a that was subtracted. */
+  origin: Float32Array;
+}
+
+const Ra = new Float64Array(9);
+const Cm = new Float64Array(9);
+const Ri = new Float64Array(9);
+const Rn = new Float64Array(9);
+
+function checkOut(frames: Float32Array, out: Float32Array | undefined, where: string): Float32Array {
+  const res = out ?? new Float32Array(frames.length);
+  if (res.length !== frames.length) throw new Error(`${where}: out length ${res.length} != frames length ${frames.length}`);
+  return res;
+}
+
+/** Applies R' = M R (global orientation) and x' = M (x - o) to every frame; M is row-major 3x3. */
+function applyTransform(frames: Float32Array, M: Float64Array, o: ArrayLike<number>, out: Float32Array, where: string): void {
+  const T = frames.length / FRAME_DIM;
+  for (let t = 0; t < T; t++) {
+    const f = t * FRAME_DIM;
+    rot6dToMatrix(frames, f, Ri, 0);
+    matMul(M, 0, Ri, 0, Rn, 0);
+    if (out !== frames) out.set(frames.subarray(f + 6, f + TRANS_OFFSET), f + 6);
+    for (let i = 0; i < 6; i++) out[f + i] = Rn[i];
+    const dx = frames[f + TRANS_OFFSET] - o[0];
+    const dy = frames[f + TRANS_OFFSET + 1] - o[1];
+    const dz = frames[f + TRANS_OFFSET + 2] - o[2];
+    out[f + TRANS_OFFSET] = M[0] * dx + M[1] * dy + M[2] * dz;
+    out[f + TRANS_OFFSET + 1] = M[3] * dx + M[4] * dy + M[5] * dz;
+    out[f + TRANS_OFFSET + 2] = M[6] * dx + M[7] * dy + M[8] * dz;
+  }
+  if (!out.every(Number.isFinite)) throw new Error(`${where}: result is not finite`);
+}
+
+function anchorOf(frames: Float32Array, anchor: number, where: string): number {
+  const T = frameCount(frames, where);
+  if (!(Number.isInteger(anchor) && anchor >= 0 && anchor < T)) {
+    throw new Error(`${where}: anchor ${anchor} is not a frame index in [0, ${T})`);
+  }
+  return anchor * FRAME_DIM;
+}
+
+function canonicalize(frames: Float32Array, anchor: number, zero: boolean, out: Float32Array | undefined, where: string): Canonicalized {
+  const a = anchorOf(frames, anchor, where);
+  const res = checkOut(frames, out, where);
+  rot6dToMatrix(frames, a, Ra, 0);
+  if (zero) matTranspose(Ra, 0, Cm, 0);
+  else rotZ(-yawZYX(Ra, 0), Cm, 0);
+  const origin = Float32Array.from(frames.subarray(a + TRANS_OFFSET, a + TRANS_OFFSET + 3));
+  applyTransform(frames, Cm, origin, res, where);
+  return { frames: res, C: Float32Array.from(Cm), origin };
+}
+
+/** Face-front canonicalization: removes only the anchor's yaw. `out` may be `frames` (in place). */
+export function faceFrontCanonicalize(frames: Float32Array, anchor: number, out?: Float32Array): Canonicalized {
+  return canonicalize(frames, anchor, false, out, 'canonicalize.faceFrontCanonicalize');
+}
+
+/** Zero canonicalization (the paper's ablation): the anchor's whole orientation becomes identity. */
+export function zeroCanonicalize(frames: Float32Array, anchor: number, out?: Float32Array): Canonicalized {
+  return canonicalize(frames, anchor, true, out, 'canonicalize.zeroCanonicalize');
+}
+
+/** Inverse of either canonicalization: R_i = C^T R_i', x_i = C^T x_i' + origin. `out` may be `frames`. */
+export function uncanonicalize(frames: Float32Array, C: ArrayLike<number>, origin: ArrayLike<number>, out?: Float32Array): Float32Array {
+  const where = 'canonicalize.uncanonicalize';
+  frameCount(frames, where);
+  if (C.length !== 9) throw new Error(`${where}: C has ${C.length} entries, expected 9`);
+  if (origin.length !== 3) throw new Error(`${where}: origin has ${origin.length} entries, expected 3`);
+  const res = checkOut(frames, out, where);
+  const Ct = new Float64Array(9);
+  for (let r = 0; r < 3; r++) for (let c = 0; c < 3; c++) Ct[3 * r + c] = C[3 * c + r];
+  const T = frames.length / FRAME_DIM;
+  for (let t = 0; t < T; t++) {
+    const f = t * FRAME_DIM;
+    rot6dToMatrix(frames, f, Ri, 0);
+    matMul(Ct, 0, Ri, 0, Rn, 0);
+    if (res !== frames) res.set(frames.subarray(f + 6, f + TRANS_OFFSET), f + 6);
+    for (let i = 0; i < 6; i++) res[f + i] = Rn[i];
+    const x = frames[f + TRANS_OFFSET], y = frames[f + TRANS_OFFSET + 1], z = frames[f + TRANS_OFFSET + 2];
+    res[f + TRANS_OFFSET] = Ct[0] * x + Ct[1] * y + Ct[2] * z + origin[0];
+    res[f + TRANS_OFFSET + 1] = Ct[3] * x + Ct[4] * y + Ct[5] * z + origin[1];
+    res[f + TRANS_OFFSET + 2] = Ct[6] * x + Ct[7] * y + Ct[8] * z + origin[2];
+  }
+  if (!res.every(Number.isFinite)) throw new Error(`${where}: result is not finite (C = [${Array.from(C).join(', ')}])`);
+  return res;
+}
+
+/** Relative rotation C^T C' check helper: true when C is orthonormal with det +1 (within tol). */
+export function isRotationMatrix(C: ArrayLike<number>, tol = 1e-5): boolean {
+  if (C.length !== 9) return false;
+  const M = Float64Array.from(C);
+  const P = matMulTransA(M, 0, M, 0, new Float64Array(9), 0);
+  for (let i = 0; i < 9; i++) if (Math.abs(P[i] - (i % 4 === 0 ? 1 : 0)) > tol) return false;
+  const det = M[0] * (M[4] * M[8] - M[5] * M[7]) - M[1] * (M[3] * M[8] - M[5] * M[6]) + M[2] * (M[3] * M[7] - M[4] * M[6]);
+  return Math.abs(det - 1) <= tol;
+}
