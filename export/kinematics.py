@@ -124,8 +124,11 @@ def lbs(transforms: Tensor, rest_positions: Tensor, skin_indices: Tensor, skin_w
             raise ValueError(f"kinematics.lbs: vertex id out of range [0, {v.shape[0]})")
         v, idx, w = v[ids], idx[ids], w[ids]
     dense = blend_weights(idx, w, a.shape[-3])  # (M, J)
-    blended = torch.einsum("mj,...jab->...mab", dense, a)  # (..., M, 3, 4)
-    return (blended[..., :3] @ v[..., None])[..., 0] + blended[..., 3]
+    flat = a.reshape(a.shape[:-2] + (12,))  # (..., J, 3, 4) -> (..., J, 12)
+    blended = torch.matmul(dense, flat)  # (M, J) @ (..., J, 12) -> (..., M, 12)
+    blended = blended.reshape(blended.shape[:-1] + (3, 4))  # (..., M, 12) -> (..., M, 3, 4)
+    vh = torch.cat((v, torch.ones_like(v[:, :1])), -1)  # (M, 4) homogeneous rest positions
+    return (blended * vh[:, None, :]).sum(-1)
 
 
 def skin_frames(frames: Tensor, rest_joints: Tensor, parents: Sequence[int], rest_positions: Tensor,
