@@ -15,6 +15,13 @@ const ITEM: Record<DType, number> = { float32: 4, uint32: 4, uint16: 2 };
 
 interface BufferSpec { offset: number; byte_length: number; dtype: string; shape: number[] }
 
+/** Copies bytes [off, off+n) into a fresh ArrayBuffer (aligned; also right for Node Buffers, whose slice is a view). */
+function copyBytes(src: Uint8Array, off: number, n: number): ArrayBuffer {
+  const out = new Uint8Array(n);
+  out.set(src.subarray(off, off + n));
+  return out.buffer;
+}
+
 function isObject(v: unknown): v is Record<string, unknown> {
   return typeof v === 'object' && v !== null && !Array.isArray(v);
 }
@@ -42,7 +49,7 @@ function readBuffer(
     );
   }
   // Copy: the slice is aligned and detached from the file buffer.
-  return data.slice(s.offset, s.offset + bytes).buffer;
+  return copyBytes(data, s.offset, bytes);
 }
 
 function posInt(v: unknown, key: string): number {

@@ -29,6 +29,13 @@ const CTORS: Record<string, { size: number; make: (b: ArrayBuffer) => NpyData }>
   '|b1': { size: 1, make: (b) => new Uint8Array(b) },
 };
 
+/** Copies bytes [off, off+n) into a fresh ArrayBuffer (aligned; also right for Node Buffers, whose slice is a view). */
+function copyBytes(src: Uint8Array, off: number, n: number): ArrayBuffer {
+  const out = new Uint8Array(n);
+  out.set(src.subarray(off, off + n));
+  return out.buffer;
+}
+
 /** Aliases numpy also writes for single-byte and native types. */
 function normaliseDescr(d: string): string {
   if (d === '<u1' || d === '>u1' || d === '=u1') return '|u1';
@@ -119,7 +126,7 @@ export function parseNpy(bytes: ArrayBuffer | Uint8Array, name = 'array'): NpyAr
   if (off + nbytes > u8.byteLength) {
     throw new Error(`${where}: data truncated (${u8.byteLength - off} of ${nbytes} bytes for shape (${shape.join(', ')}))`);
   }
-  return { dtype: descr, shape, data: c.make(u8.slice(off, off + nbytes).buffer) };
+  return { dtype: descr, shape, data: c.make(copyBytes(u8, off, nbytes)) };
 }
 
 function descrOf(a: NpyArray): string {

@@ -1,4 +1,7 @@
 import { describe, expect, it } from 'vitest';
+import { readFileSync } from 'node:fs';
+import { resolve } from 'node:path';
+import { resampleMotion } from '../../../src/core/resample';
 import { parseAmassNpz, writeAmassNpz } from '../../../src/core/amass';
 import { FRAME_DIM, axisAngleToFrame } from '../../../src/core/frame';
 import { parseNpz, writeNpz } from '../../../src/core/npy';
@@ -60,6 +63,16 @@ describe('AMASS npz', () => {
       expect(back.fps).toBe(20);
       for (let i = 0; i < frames.length; i++) expect(back.frames[i]).toBeCloseTo(frames[i], 5);
     }
+  });
+
+  it('reads the numpy-written walk fixture (gender <U7 skipped) and resamples it to 20 fps', () => {
+    const m = parseAmassNpz(readFileSync(resolve(__dirname, '../../fixtures/amass_walk_30fps.npz')));
+    expect(m.fps).toBe(30);
+    expect(m.numFrames).toBe(45);
+    const r = resampleMotion(m, 20);
+    expect(r.numFrames).toBe(30);
+    // frame 2 at 20 fps is source frame 3 at 30 fps
+    for (let k = 0; k < 315; k++) expect(r.frames[2 * 315 + k]).toBeCloseTo(m.frames[3 * 315 + k], 5);
   });
 
   it('rejects missing keys and disagreeing shapes by name', () => {

@@ -31,6 +31,13 @@ describe('parseBodyAsset', () => {
     expect(parseBodyAsset(bytes.slice().buffer).positions.length).toBe(18);
   });
 
+  it('accepts a Node Buffer, whose slice() is a view of a shared pool', () => {
+    const body = tinyBody(10, 12);
+    const parsed = parseBodyAsset(Buffer.from(bodyAssetBytes(body)));
+    expect([...parsed.positions]).toEqual([...body.positions]);
+    expect([...parsed.faces]).toEqual([...body.faces]);
+  });
+
   const bad: [string, (b: Uint8Array) => Uint8Array, RegExp][] = [
     ['bad magic', (b) => { const c = b.slice(); c[0] = 0x58; return c; }, /bad magic "XABD"/],
     ['version', (b) => { const c = b.slice(); new DataView(c.buffer).setUint32(4, 2, true); return c; }, /unsupported version 2/],

@@ -42,6 +42,11 @@ describe('npy', () => {
     expect(a.get('u')!.data).toBeInstanceOf(Uint16Array);
   });
 
+  it('parses from a Node Buffer (slice() is a view there)', () => {
+    const bytes = Buffer.from(writeNpy({ dtype: '<f4', shape: [2], data: new Float32Array([3, 4]) }));
+    expect([...parseNpy(bytes).data]).toEqual([3, 4]);
+  });
+
   it('reads numpy-written deflated npz and filters keys', () => {
     const all = parseNpz(b64(NUMPY_SAVEZ_COMPRESSED));
     expect(all.get('poses')!.data[311]).toBeCloseTo(0.311, 12);
