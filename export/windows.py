@@ -1,0 +1,84 @@
+"""Training windows [S_p, T, S_c] around real label boundaries, and single-action segments.
+
+Transition rule (official MultiAct sampling, at 20 fps): around the boundary b between a previous
+segment of length n_p and a current one of length n_c, T = [b - t_p, b + t_c) with
+t_p = min(5, floor(0.1 n_p)) and t_c = min(5, floor(0.1 n_c)). S_p ends where T starts, S_c starts
+where T ends.
+
+Crops (a window is at most MAX_LEN frames): let a_p = n_p - t_p and a_c = n_c - t_c frames be
+available and B = MAX_LEN - t_p - t_c. If a_p + a_c <= B the window takes everything. Otherwise the
+candidate S_p lengths are: (1) max(MIN_PREV, B - a_c) (all of S_c that fits), and B/4, B/2, 3B/4; each
+is clipped to [MIN_PREV, a_p], S_c takes min(a_c, B - l_p), and duplicates are dropped. S_p keeps the
+frames next to T (its start is cropped), S_c keeps the frames next to T (its end is cropped).
+A boundary yields no window when a_p < MIN_PREV or a_c < MIN_CURR.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+from .phases import Segment
+
+MAX_LEN = 120
+MAX_TRANSITION = 5
+TRANSITION_FRACTION = 0.1
+MIN_PREV = 4  # PrevNet reads the last 4 frames of S_p
+MIN_CURR = 4
+
+
+@dataclass(frozen=True)
+class Window:
+    start: int  # first frame of S_p, in its sequence
+    len_p: int
+    len_t: int
+    len_c: int
+    label_p: str
+    label_c: str
+    boundary: int  # frame of the label change, in its sequence
+
+    @property
+    def length(self) -> int:
+        return self.len_p + self.len_t + self.len_c
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def transition_lengths(n_p: int, n_c: int) -> tuple[int, int]:
+    if n_p <= 0 or n_c <= 0:
+        raise ValueError(f"windows: segment lengths must be positive, got {n_p}, {n_c}")
+    return (min(MAX_TRANSITION, int(TRANSITION_FRACTION * n_p)),
+            min(MAX_TRANSITION, int(TRANSITION_FRACTION * n_c)))
+
+
+def boundary_windows(prev: Segment, curr: Segment, max_len: int = MAX_LEN) -> list[Window]:
+    """All crops of the window around the boundary prev | curr (adjacent segments)."""
+    if prev.end != curr.start:
+        raise ValueError(f"windows: segments not adjacent: {prev} then {curr}")
+    if prev.label == curr.label:
+        raise ValueError(f"windows: no boundary between two {prev.label!r} segments")
+    t_p, t_c = transition_lengths(prev.length, curr.length)
+    a_p, a_c = prev.length - t_p, curr.length - t_c
+    if a_p < MIN_PREV or a_c < MIN_CURR:
+        return []
+    budget = max_len - t_p - t_c
+    if a_p + a_c <= budget:
+        choices = [(a_p, a_c)]
+    else:
+        cands = [max(MIN_PREV, budget - a_c), budget // 4, budget // 2, (3 * budget) // 4]
+        choices = []
+        for lp in cands:
+            lp = max(MIN_PREV, min(a_p, lp))
+            lc = min(a_c, budget - lp)
+            if lc >= MIN_CURR and (lp, lc) not in choices:
+                choices.append((lp, lc))
+    b = prev.end
+    return [Window(b - t_p - lp, lp, t_p + t_c, lc, prev.label, curr.label, b) for lp, lc in choices]
+
+
+def sequence_windows(segments: list[Segment], max_len: int = MAX_LEN) -> list[Window]:
+    """Windows around every label change of one continuous sequence's segments."""
+    out: list[Window] = []
+    for prev, curr in zip(segments, segments[1:]):
+        out.extend(boundary_windows(prev, curr, max_len))
+    return out
