@@ -15,9 +15,9 @@ export class Lighting {
   private readonly texel: number;
 
   constructor(scene: Scene, opts: { shadows?: boolean; shadowSize?: number; extent?: number } = {}) {
-    this.hemi = new HemisphereLight(new Color(0xf3f6ff), new Color(0x8b8682), 1.3);
+    this.hemi = new HemisphereLight(new Color(0xf3f6ff), new Color(0x8b8682), 0.7);
     scene.add(this.hemi);
-    this.key = new DirectionalLight(new Color(0xfff3e6), 2.6);
+    this.key = new DirectionalLight(new Color(0xfff3e6), 3.0);
     this.key.position.copy(this.offset);
     this.key.target = this.focus;
     scene.add(this.key, this.focus);

@@ -16,7 +16,7 @@ describe('viewer page', { timeout: 240_000 }, () => {
   before(async () => { app = await startApp(); });
   after(async () => { await app?.close(); });
 
-  it('draws the body in its rest pose with no console errors', async () => {
+  it('draws the body in its rest pose with no console errors', async (t) => {
     const { page, errors } = await app.open();
     await frames(page, 3);
     const box = await page.evaluate(() => window.__multiact.bodyScreenBox());
@@ -29,6 +29,7 @@ describe('viewer page', { timeout: 240_000 }, () => {
     const hidden = decodePng(await app.screenshot(page, 'rest-pose-hidden'));
     await page.evaluate(() => window.__multiact.setBodyVisible(true));
     const d = diffPixels(shown, hidden, rect);
+    t.diagnostic(`body box ${Math.round(rect.width)}x${Math.round(rect.height)} px: ${d.changed} of ${d.total} pixels (${(100 * d.changed / d.total).toFixed(1)}%) change when the body is hidden`);
     // The body must cover a real share of the box around its joints (a T-pose is mostly empty space
     // between the arms; measured with the MakeHuman body: see the report).
     assert.ok(d.changed > 0.05 * d.total, `only ${d.changed} of ${d.total} pixels in the body box change when the body is hidden`);
@@ -38,7 +39,7 @@ describe('viewer page', { timeout: 240_000 }, () => {
     assert.deepEqual(errors, []);
   });
 
-  it('plays a dropped AMASS npz; garbage shows an error and the motion keeps playing', async () => {
+  it('plays a dropped AMASS npz; garbage shows an error and the motion keeps playing', async (t) => {
     const { page, errors } = await app.open();
     assert.equal(await page.evaluate(() => window.__multiact.numFrames()), 0);
     await dropFile(page, '#stage', fs.readFileSync(FIXTURE), 'walk.npz');
@@ -57,6 +58,7 @@ describe('viewer page', { timeout: 240_000 }, () => {
     const f1 = await page.evaluate(() => window.__multiact.frame());
     assert.notEqual(f0, f1, 'the frame counter did not move');
     const moved = diffPixels(a, b);
+    t.diagnostic(`resampled ${n} frames; frame ${f0} -> ${f1} in 0.4 s; ${moved.changed} pixels changed`);
     assert.ok(moved.changed > 500, `only ${moved.changed} pixels changed while playing`);
 
     await dropFile(page, '#stage', Buffer.from('this is not an npz file, just text'), 'garbage.npz');
@@ -74,6 +76,7 @@ describe('viewer page', { timeout: 240_000 }, () => {
     const g1 = await page.evaluate(() => window.__multiact.frame());
     assert.ok(await page.evaluate(() => window.__multiact.playing()), 'playback stopped after the bad file');
     assert.notEqual(g0, g1, 'the previous motion stopped playing');
+    t.diagnostic(`after garbage: "${err.text}"; frame ${g0} -> ${g1}`);
     assert.deepEqual(errors, []);
   });
 });

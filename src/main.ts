@@ -1,0 +1,107 @@
+/**
+ * The first page: loads the body asset, shows it in its rest pose, plays motions dropped on the page
+ * (AMASS-style npz, resampled to 20 fps). Loading (fetch) is kept apart from parsing (pure core).
+ */
+import './style.css';
+import { parseAmassNpz } from './core/amass';
+import { parseBodyAsset } from './core/bodyAsset';
+import type { Motion } from './core/motion';
+import { resampleMotion } from './core/resample';
+import { FileDrop } from './viewer/FileDrop';
+import { PlayerControls } from './viewer/PlayerControls';
+import { Viewer } from './viewer/Viewer';
+
+const FPS = 20;
+const BODY_URL = 'models/body.bin';
+
+function byId<T extends HTMLElement>(id: string): T {
+  const e = document.getElementById(id);
+  if (!e) throw new Error(`main: the page has no #${id} element`);
+  return e as T;
+}
+
+const stage = byId<HTMLDivElement>('stage');
+const statusEl = byId<HTMLParagraphElement>('status');
+const viewer = new Viewer(stage, { fps: FPS, loop: true, follow: true });
+const controls = new PlayerControls(byId('controls'), viewer);
+
+/** Visible status line; textContent only (file names and messages are never parsed as HTML). */
+function setStatus(text: string, kind: 'info' | 'error' = 'info'): void {
+  statusEl.textContent = text;
+  statusEl.classList.toggle('error', kind === 'error');
+}
+
+function describe(err: unknown): string {
+  return err instanceof Error ? err.message : String(err);
+}
+
+async function fetchBytes(url: string): Promise<Uint8Array> {
+  const res = await fetch(url);
+  if (!res.ok) throw new Error(`main: GET ${url} answered HTTP ${res.status}`);
+  return new Uint8Array(await res.arrayBuffer());
+}
+
+/** Parse an AMASS npz and play it at 20 fps; throws (leaving the current motion alone) if it is bad. */
+function playNpz(bytes: Uint8Array, name: string): Motion {
+  const parsed = parseAmassNpz(bytes);
+  if (parsed.numFrames < 1) throw new Error(`main: "${name}" holds no frames`);
+  const motion = parsed.fps === FPS ? parsed : resampleMotion(parsed, FPS);
+  viewer.setMotion(motion);
+  const from = parsed.fps === FPS ? '' : ` (resampled from ${+parsed.fps.toFixed(3)} fps)`;
+  setStatus(`Playing "${name}": ${motion.numFrames} frames, ${(motion.numFrames / FPS).toFixed(2)} s at ${FPS} fps${from}.`);
+  return motion;
+}
+
+const drop = new FileDrop(stage, byId<HTMLInputElement>('motion-file'),
+  (bytes, name) => { playNpz(bytes, name); },
+  (err, name) => setStatus(`Could not play "${name}": ${describe(err)}. The previous motion is still playing.`, 'error'));
+// Files dropped anywhere on the page are ours, never a navigation away from it.
+for (const type of ['dragover', 'drop']) window.addEventListener(type, (e) => e.preventDefault());
+
+async function start(): Promise<void> {
+  let body;
+  try {
+    body = parseBodyAsset(await fetchBytes(BODY_URL));
+  } catch (err) {
+    setStatus(`Could not load the body (${BODY_URL}): ${describe(err)}`, 'error');
+    throw err;
+  }
+  viewer.setBody(body);
+  setStatus(`Body "${body.name}" (${body.positions.length / 3} vertices) in its rest pose. Drop an AMASS .npz on the view, or open one, to play it.`);
+  const motionUrl = new URLSearchParams(location.search).get('motion');
+  if (motionUrl) {
+    try { playNpz(await fetchBytes(motionUrl), motionUrl); } catch (err) { setStatus(`Could not play ${motionUrl}: ${describe(err)}`, 'error'); }
+  }
+}
+
+const ready = start();
+
+/** Debug hook for the end-to-end tests (and curious users in the console). */
+declare global {
+  interface Window {
+    __multiact: {
+      ready: Promise<void>;
+      viewer: Viewer;
+      frame(): number;
+      numFrames(): number;
+      playing(): boolean;
+      status(): { text: string; error: boolean };
+      bodyScreenBox(): { x: number; y: number; width: number; height: number } | null;
+      setBodyVisible(visible: boolean): void;
+      view(dir: 'front' | 'side' | 'three-quarter'): void;
+    };
+  }
+}
+window.__multiact = {
+  ready,
+  viewer,
+  frame: () => viewer.frame,
+  numFrames: () => viewer.numFrames,
+  playing: () => viewer.playing,
+  status: () => ({ text: statusEl.textContent ?? '', error: statusEl.classList.contains('error') }),
+  bodyScreenBox: () => viewer.bodyScreenBox(),
+  setBodyVisible: (v) => { const m = viewer.skinnedBody?.mesh; if (m) m.visible = v; },
+  view: (dir) => viewer.view(dir),
+};
+
+if (import.meta.hot) import.meta.hot.dispose(() => { drop.dispose(); controls.dispose(); viewer.dispose(); });
