@@ -19,6 +19,7 @@ import torch
 import torch.nn as nn
 
 from . import kinematics
+from . import rotations as rot
 
 Tensor = torch.Tensor
 
@@ -55,30 +56,45 @@ def vertex_subset(rest_positions: np.ndarray, count: int) -> np.ndarray:
 
 
 class BodyVertices(nn.Module):
-    """frames (..., 315) -> world positions (..., M, 3) of a fixed vertex subset of a body asset."""
+    """frames (..., 315) -> world positions (..., M, 3) of a fixed vertex subset of a body asset.
 
-    def __init__(self, rest_joints, parents, positions, skin_indices, skin_weights, count: int = 400):
+    Only vertices skinned entirely to the first `joints` joints are sampled (default 22: the SMPL-H
+    body through the wrists; the training motion has no fingers), so forward kinematics runs on
+    those joints only. Positions are exactly export.kinematics FK + LBS for them."""
+
+    def __init__(self, rest_joints, parents, positions, skin_indices, skin_weights, count: int = 256,
+                 joints: int = 22):
         super().__init__()
-        ids = vertex_subset(positions, min(count, len(positions)))
-        self.parents = [int(p) for p in parents]
-        self.register_buffer("rest_joints", torch.as_tensor(np.asarray(rest_joints), dtype=torch.float32))
+        par = [int(p) for p in parents][:joints]
+        if any(p >= joints for p in par):
+            raise ValueError(f"losses.BodyVertices: the first {joints} joints must have parents among them")
+        idx, w = np.asarray(skin_indices).astype(np.int64), np.asarray(skin_weights, dtype=np.float32)
+        allowed = np.nonzero(((idx < joints) | (w == 0)).all(1))[0]
+        if len(allowed) == 0:
+            raise ValueError(f"losses.BodyVertices: no vertex is skinned to the first {joints} joints only")
+        ids = allowed[vertex_subset(np.asarray(positions)[allowed], min(count, len(allowed)))]
+        self.parents = par
+        self.register_buffer("rest_joints", torch.as_tensor(np.asarray(rest_joints)[:joints], dtype=torch.float32))
         self.register_buffer("positions", torch.as_tensor(np.asarray(positions)[ids], dtype=torch.float32))
-        dense = kinematics.blend_weights(torch.as_tensor(np.asarray(skin_indices)[ids].astype(np.int64)),
-                                         torch.as_tensor(np.asarray(skin_weights)[ids], dtype=torch.float32),
-                                         len(self.parents))
-        self.register_buffer("weights", dense)  # (M, J)
+        dense = kinematics.blend_weights(torch.as_tensor(np.where(w[ids] > 0, idx[ids], 0)),
+                                         torch.as_tensor(w[ids]), joints)
+        self.register_buffer("weights", dense)  # (M, joints)
         self.register_buffer("vertex_ids", torch.as_tensor(ids))
 
     @classmethod
-    def from_body(cls, body, count: int = 400) -> "BodyVertices":
+    def from_body(cls, body, count: int = 256) -> "BodyVertices":
         """From an export.bodyasset.BodyAsset."""
         return cls(body.rest_joints, body.parents, body.positions, body.skin_indices, body.skin_weights, count)
 
     def forward(self, frames: Tensor) -> Tensor:
-        g, p = kinematics.forward_kinematics_frames(frames, self.rest_joints, self.parents)
+        j = len(self.parents)
+        d6 = frames[..., :6 * j].reshape(frames.shape[:-1] + (j, 6))  # (..., 315) -> (..., J, 6)
+        g, p = kinematics.forward_kinematics(self.rest_joints, self.parents, rot.rot6d_to_matrix(d6),
+                                             frames[..., 312:315])
         a = kinematics.skinning_transforms(g, p, self.rest_joints)  # (..., J, 3, 4)
         blended = torch.einsum("mj,...jab->...mab", self.weights, a)  # (..., M, 3, 4)
-        return (blended[..., :3] @ self.positions[..., None])[..., 0] + blended[..., 3]
+        # (..., M, 3, 3) x (M, 3) elementwise and summed: much faster than batched 3x3 matmuls on CPU
+        return (blended[..., :3] * self.positions[:, None, :]).sum(-1) + blended[..., 3]
 
 
 def _mean_over(x: Tensor, valid: Tensor) -> Tensor:
