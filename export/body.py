@@ -9,7 +9,13 @@ LICENSE.md); anny's own code and its non-commercial correspondence files are not
 Steps: the `body` group of base.obj (MakeHuman's native frame: Y up, faces +Z, decimetres -> metres);
 joints = rig bone heads (CUBE = centroid of the named joint helper cube, MEAN = mean of listed vertices)
 mapped one to one onto SMPL-H; at most 4 influences per vertex; re-posed from the A-pose to a T-pose
-by per-bone rotations + LBS (see export/reposing in `tpose_rotations`); pelvis moved to the origin.
+by solved per-bone rotations + LBS (`tpose_rotations`); pelvis moved to the origin.
+
+The rig's Blender-frame `default_position`s (Z up, faces -Y) are converted with (x, y, z) -> (x, z, -y)
+and only used as a cross-check: they were recorded on MakeHuman's default human, not on base.obj.
+poses/game_engine_fk/t-pose.json is not used: its Euler angles live in Blender's rolled bone frames
+(reading them needs Blender's bone-roll conventions) and were authored for that default human; solving
+the rotations on this mesh's own joints gives exact targets (horizontal arms, palms down, straight legs).
 """
 
 from __future__ import annotations
