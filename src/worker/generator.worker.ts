@@ -1,0 +1,160 @@
+/// <reference lib="webworker" />
+/**
+ * The generator worker: loads the ONNX models with onnxruntime-web and runs model steps.
+ *
+ * Backend: WASM by default (multi-threaded when the page is cross-origin isolated, else one
+ * thread); where WebGPU gives an adapter, both are warmed up and the faster one is kept (or the one
+ * `prefer` names). Any failure falls back to WASM with a note. Requests run one at a time.
+ */
+import wasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.wasm?url';
+import asyncifyWasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.asyncify.wasm?url';
+import type * as Ort from 'onnxruntime-web';
+import { OrtStepRunner, verifyModelBytes, type OrtModule } from './ortRunner';
+import {
+  requestProblem, toErrorData, transferables, type Backend, type LoadInfo, type ModelFile, type WorkerRequest, type WorkerResponse,
+} from './protocol';
+
+declare const self: DedicatedWorkerGlobalScope;
+
+type OrtFull = OrtModule & Pick<typeof Ort, 'env'>;
+
+let runner: OrtStepRunner | null = null;
+let queue: Promise<void> = Promise.resolve();
+
+function post(msg: WorkerResponse): void {
+  self.postMessage(msg, transferables(msg));
+}
+
+async function fetchModel(f: ModelFile, id: number): Promise<Uint8Array> {
+  post({ type: 'progress', id, message: `downloading ${f.kind} model (${(f.bytes / 1e6).toFixed(1)} MB)` });
+  let res: Response;
+  try {
+    res = await fetch(f.url);
+  } catch (e) {
+    throw new Error(`generator.worker: could not fetch the ${f.kind} model ${f.url}: ${(e as Error).message}`);
+  }
+  if (!res.ok) throw new Error(`generator.worker: the ${f.kind} model ${f.url} answered HTTP ${res.status}`);
+  const bytes = new Uint8Array(await res.arrayBuffer());
+  await verifyModelBytes(bytes, f.url.split('/').pop() ?? f.url, f.bytes, f.sha256);
+  return bytes;
+}
+
+function threads(): number {
+  if (!self.crossOriginIsolated) return 1;
+  return Math.max(1, Math.min(4, (self.navigator.hardwareConcurrency || 2)));
+}
+
+async function webgpuAvailable(): Promise<boolean> {
+  const gpu = (self.navigator as Navigator & { gpu?: { requestAdapter(): Promise<unknown> } }).gpu;
+  if (!gpu) return false;
+  try {
+    return (await gpu.requestAdapter()) !== null;
+  } catch {
+    return false;
+  }
+}
+
+/** One MACVAE step on a standing pose; returns its time (ms). Runs twice, times the second. */
+async function warmup(r: OrtStepRunner, latent: number): Promise<number> {
+  const prev = new Float32Array(120 * 315);
+  for (let f = 0; f < 4; f++) for (let k = 0; k < 52; k++) { prev[f * 315 + 6 * k] = 1; prev[f * 315 + 6 * k + 4] = 1; }
+  const batch = () => ({
+    batch: 1, prev: prev.slice(), prevLen: [4], transLen: [10], currLen: [30], action: [0], style: [0],
+    zP: new Float32Array(latent), zC: new Float32Array(latent),
+  });
+  await r.macvae(batch());
+  const t0 = performance.now();
+  await r.macvae(batch());
+  return performance.now() - t0;
+}
+
+async function load(id: number, models: ModelFile[], prefer: 'auto' | Backend): Promise<LoadInfo> {
+  const t0 = performance.now();
+  const notes: string[] = [];
+  const files = await Promise.all(models.map(async (f) => ({ f, bytes: await fetchModel(f, id) })));
+  const macvae = files.find((x) => x.f.kind === 'macvae');
+  if (!macvae) throw new Error('generator.worker: load got no macvae model');
+  const n = threads();
+  if (n === 1 && !self.crossOriginIsolated) notes.push('one WASM thread: the page is not cross-origin isolated');
+  const gpu = prefer !== 'wasm' && (await webgpuAvailable());
+  if (prefer === 'webgpu' && !gpu) notes.push('WebGPU was asked for but this browser gives no adapter; using WASM');
+  const ort = (gpu ? await import('onnxruntime-web/webgpu') : await import('onnxruntime-web/wasm')) as unknown as OrtFull;
+  ort.env.wasm.wasmPaths = { wasm: gpu ? asyncifyWasmUrl : wasmUrl };
+  ort.env.wasm.numThreads = n;
+  ort.env.wasm.proxy = false;
+  const specs = files.map(({ f, bytes }) => ({ kind: f.kind, bytes, output: f.outputs[0] ?? 'motion' }));
+  const build = (ep: Backend) => OrtStepRunner.create(ort, specs.map((s) => ({ ...s, bytes: s.bytes.slice() })), {
+    executionProviders: [ep], graphOptimizationLevel: 'all',
+  });
+  post({ type: 'progress', id, message: 'starting the model (WASM)' });
+  let best: { r: OrtStepRunner; ep: Backend; ms: number } | null = null;
+  const warmupMs: LoadInfo['warmupMs'] = {};
+  if (prefer !== 'webgpu' || !gpu) {
+    const r = await build('wasm');
+    const ms = await warmup(r, macvae.f.latent);
+    warmupMs.wasm = ms;
+    best = { r, ep: 'wasm', ms };
+  }
+  if (gpu) {
+    post({ type: 'progress', id, message: 'trying WebGPU' });
+    try {
+      const r = await build('webgpu');
+      const ms = await warmup(r, macvae.f.latent);
+      warmupMs.webgpu = ms;
+      if (!best || ms < best.ms) {
+        if (best) await best.r.release();
+        best = { r, ep: 'webgpu', ms };
+      } else {
+        notes.push(`WebGPU step ${ms.toFixed(0)} ms was slower than WASM ${best.ms.toFixed(0)} ms; using WASM`);
+        await r.release();
+      }
+    } catch (e) {
+      notes.push(`WebGPU failed (${(e as Error).message ?? String(e)}); using WASM`);
+      if (!best) {
+        const r = await build('wasm');
+        best = { r, ep: 'wasm', ms: await warmup(r, macvae.f.latent) };
+        warmupMs.wasm = best.ms;
+      }
+    }
+  }
+  if (!best) throw new Error('generator.worker: no backend could run the model');
+  if (runner) await runner.release();
+  runner = best.r;
+  return { backend: best.ep, threads: best.ep === 'wasm' ? n : 0, loadMs: performance.now() - t0, warmupMs, notes };
+}
+
+async function handle(req: WorkerRequest): Promise<void> {
+  try {
+    switch (req.type) {
+      case 'load':
+        post({ type: 'loaded', id: req.id, info: await load(req.id, req.models, req.prefer) });
+        return;
+      case 'dispose':
+        if (runner) await runner.release();
+        runner = null;
+        post({ type: 'disposed', id: req.id });
+        return;
+      case 'macvae':
+      case 'actor': {
+        if (!runner) throw new Error(`generator.worker: ${req.type} step before the models were loaded`);
+        const t0 = performance.now();
+        const motion = req.type === 'macvae' ? await runner.macvae(req.batch) : await runner.actor(req.batch);
+        post({ type: 'result', id: req.id, motion, ms: performance.now() - t0 });
+        return;
+      }
+    }
+  } catch (e) {
+    post({ type: 'error', id: req.id, error: toErrorData(e) });
+  }
+}
+
+self.onmessage = (ev: MessageEvent<unknown>) => {
+  const problem = requestProblem(ev.data);
+  if (problem) {
+    const id = (ev.data as { id?: unknown } | null)?.id;
+    post({ type: 'error', id: Number.isInteger(id) ? (id as number) : -1, error: { name: 'ProtocolError', message: problem } });
+    return;
+  }
+  const req = ev.data as WorkerRequest;
+  queue = queue.then(() => handle(req));
+};
