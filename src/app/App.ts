@@ -1,0 +1,465 @@
+/**
+ * The app controller: owns the timeline (plain state + history), the ephemeral UI state, the
+ * generation loop and its worker, and keeps the views and the 3D viewer in step with them.
+ */
+import { parseBodyAsset } from '../core/bodyAsset';
+import type { Body } from '../core/body';
+import { modelOf, parseManifest, show, type Manifest } from '../core/manifest';
+import { assemble, MultiActLoop, type SegmentState, type StepResult } from '../core/multiact';
+import { randomSeed } from '../core/rng';
+import { decodeShareLink, encodeShareLink } from '../core/shareLink';
+import {
+  canRedo, canUndo, commit, emptyHistory, emptyTimeline, newSegment, redo, timelineFromUnknown, undo,
+  type Edit, type History, type Timeline,
+} from '../core/timeline';
+import { GeneratorClient } from '../worker/GeneratorClient';
+import { sha256Hex } from '../worker/ortRunner';
+import type { BackendPreference, ModelFile } from '../worker/protocol';
+import type { Viewer } from '../viewer/Viewer';
+import { Autosave } from './autosave';
+import { EmbedApi, embedCode } from './embed';
+import { Inspector } from './Inspector';
+import { nowLabel, spanAt, spans, totalFrames, type Span } from './layout';
+import { Palette } from './Palette';
+import { ScrubBar } from './ScrubBar';
+import { StatusLine } from './StatusLine';
+import { TimelineView } from './TimelineView';
+import { Toolbar } from './Toolbar';
+
+export interface AppElements {
+  stage: HTMLElement;
+  palette: HTMLElement;
+  timeline: HTMLElement;
+  inspector: HTMLElement;
+  toolbar: HTMLElement;
+  status: HTMLElement;
+  now: HTMLElement;
+}
+
+export interface AppOptions {
+  viewer: Viewer;
+  els: AppElements;
+  bundleUrl: string;
+  embed: boolean;
+  prefer: BackendPreference;
+}
+
+interface Alternatives {
+  segmentId: string;
+  index: number;
+  results: StepResult[] | null;
+  previewing: number | null;
+}
+
+const FPS = 20;
+
+export class App {
+  manifest: Manifest | null = null;
+  body: Body | null = null;
+  timeline: Timeline = emptyTimeline('');
+  history: History = emptyHistory();
+  readonly states = new Map<string, SegmentState>();
+  selection: string | null = null;
+  alternatives: Alternatives | null = null;
+  loop: MultiActLoop | null = null;
+  client: GeneratorClient | null = null;
+  readonly stepTimes: number[] = [];
+  readonly status: StatusLine;
+  private spans: Span[] = [];
+  private view: TimelineView | null = null;
+  private scrub: ScrubBar | null = null;
+  private inspector: Inspector | null = null;
+  private toolbar: Toolbar | null = null;
+  private embedApi: EmbedApi | null = null;
+  private readonly autosave = new Autosave();
+  private nowKey = -1;
+  private scrubResume = false;
+  private readonly viewer: Viewer;
+  private readonly els: AppElements;
+  private readonly win: Window;
+
+  constructor(private opts: AppOptions) {
+    this.viewer = opts.viewer;
+    this.els = opts.els;
+    this.win = opts.els.stage.ownerDocument.defaultView!;
+    this.status = new StatusLine(opts.els.status);
+  }
+
+  private url(file: string): string {
+    return new URL(file, new URL(this.opts.bundleUrl, this.win.location.href)).href;
+  }
+
+  private async fetchBytes(file: string, what: string): Promise<Uint8Array> {
+    const url = this.url(file);
+    let res: Response;
+    try {
+      res = await fetch(url);
+    } catch (e) {
+      throw new Error(`App: could not fetch the ${what} ${file}: ${(e as Error).message}`);
+    }
+    if (!res.ok) throw new Error(`App: the ${what} ${file} answered HTTP ${res.status}`);
+    return new Uint8Array(await res.arrayBuffer());
+  }
+
+  /** Loads the bundle and starts generating. Never throws: failures are shown, the timeline kept. */
+  async start(): Promise<void> {
+    this.status.info('Loading the model bundle\u2026');
+    let m: Manifest;
+    try {
+      const text = new TextDecoder().decode(await this.fetchBytes('manifest.json', 'model manifest'));
+      m = parseManifest(text);
+    } catch (e) {
+      this.status.error(`Could not load the model bundle (${this.opts.bundleUrl}manifest.json)`, [(e as Error).message],
+        'Your timeline is kept (in this link and in this browser); reload once the bundle is fixed.');
+      return;
+    }
+    this.manifest = m;
+    this.timeline = emptyTimeline(m.id);
+    this.buildViews(m);
+    const problems = this.initialTimeline(m);
+    void this.loadBody(m);
+    this.startGenerator(m);
+    this.render();
+    if (problems.length) this.status.warn('Some of the saved or shared timeline could not be used', problems);
+    this.win.addEventListener('hashchange', () => this.onHashChange());
+    if (this.opts.embed) {
+      this.embedApi = new EmbedApi(this.win, {
+        play: () => this.viewer.play(),
+        pause: () => this.viewer.pause(),
+        setTimeline: (msg) => {
+          const r = msg.link !== undefined ? decodeShareLink(msg.link, m) : null;
+          if (r && !r.timeline) { this.embedApi?.post({ type: 'multiact:error', message: r.problems.join('; ') || 'embed: empty link' }); return; }
+          const t = r?.timeline ?? this.fromObject(msg.timeline, m);
+          if (r?.problems.length) this.embedApi?.post({ type: 'multiact:error', message: r.problems.join('; ') });
+          this.edit({ kind: 'replace', timeline: t });
+        },
+      });
+      this.embedApi.post({ type: 'multiact:ready', protocol: 1, modelId: m.id, labels: [...m.labels] });
+    }
+  }
+
+  private fromObject(v: unknown, m: Manifest): Timeline {
+    const { timeline, problems } = timelineFromUnknownSafe(v, m);
+    if (problems.length) this.embedApi?.post({ type: 'multiact:error', message: problems.join('; ') });
+    return timeline;
+  }
+
+  private initialTimeline(m: Manifest): string[] {
+    const hash = this.win.location.hash;
+    if (hash && hash !== '#') {
+      const r = decodeShareLink(hash, m);
+      if (r.timeline) { this.timeline = r.timeline; return r.problems; }
+      return r.problems;
+    }
+    if (this.opts.embed) return [];
+    const saved = this.autosave.load(m);
+    if (saved) { this.timeline = saved.timeline; return saved.problems; }
+    return [];
+  }
+
+  private buildViews(m: Manifest): void {
+    const els = this.els;
+    if (!this.opts.embed) {
+      new Palette(els.palette, m, {
+        add: (label) => this.insert(label, this.insertIndexAfterSelection()),
+        dragStart: (label, ev) => this.view?.beginAdd(label, ev),
+      });
+    }
+    this.scrub = new ScrubBar(els.timeline, {
+      seek: (f) => this.viewer.seek(f),
+      scrub: (on) => {
+        if (on) { this.scrubResume = this.viewer.playing; this.viewer.pause(); } else if (this.scrubResume) this.viewer.play();
+      },
+    });
+    this.view = new TimelineView(els.timeline, m, {
+      edit: (e) => this.edit(e),
+      select: (id) => { this.selection = id; this.render(); },
+      insert: (label, index) => this.insert(label, index),
+    });
+    if (this.opts.embed) this.view.root.classList.add('readonly');
+    this.inspector = new Inspector(els.inspector, m, {
+      edit: (e) => this.edit(e),
+      resample: (id) => this.edit({ kind: 'update', id, patch: { seed: randomSeed() } }),
+      alternatives: (id) => void this.runAlternatives(id),
+      previewAlternative: (k) => this.previewAlternative(k),
+      keepAlternative: (k) => this.keepAlternative(k),
+    });
+    this.toolbar = new Toolbar(els.toolbar, this.opts.embed, {
+      undo: () => this.undo(),
+      redo: () => this.redo(),
+      share: () => void this.share(),
+      embedCode: () => void this.copyEmbedCode(),
+      clear: () => this.edit({ kind: 'replace', timeline: emptyTimeline(m.id) }),
+      exportAs: (kind) => void this.exportAs(kind),
+    });
+    this.win.addEventListener('keydown', (ev) => this.onKey(ev));
+    this.win.addEventListener('resize', () => this.render());
+    this.viewer.on('frame', (d) => this.onFrame(d.frame));
+  }
+
+  private async loadBody(m: Manifest): Promise<void> {
+    try {
+      const bytes = await this.fetchBytes(m.body.file, 'body');
+      if (bytes.length !== m.body.bytes) throw new Error(`the body file ${m.body.file} has ${bytes.length} bytes, the manifest says ${m.body.bytes}`);
+      const sha = await sha256Hex(bytes);
+      if (sha !== null && sha !== m.body.sha256) throw new Error(`the body file ${m.body.file} is corrupt (sha256 ${sha.slice(0, 12)}... differs from the manifest)`);
+      this.body = parseBodyAsset(bytes);
+      this.viewer.setBody(this.body);
+      if (this.viewer.numFrames > 0) this.viewer.seek(this.viewer.frame);
+    } catch (e) {
+      this.status.error('Could not load the body', [(e as Error).message], 'Motion is still generated; export works without the body except GLB.');
+    }
+  }
+
+  private modelFiles(m: Manifest): ModelFile[] {
+    return m.models.map((e) => ({
+      kind: e.kind, url: this.url(e.file), bytes: e.bytes, sha256: e.sha256, latent: e.latent,
+      inputs: e.inputs.map((t) => t.name), outputs: e.outputs.map((t) => t.name),
+    }));
+  }
+
+  private startGenerator(m: Manifest): void {
+    const client = new GeneratorClient(
+      () => new Worker(new URL('../worker/generator.worker.ts', import.meta.url), { type: 'module' }),
+      this.modelFiles(m), this.opts.prefer,
+      {
+        progress: (msg) => this.status.info(`Model: ${msg}\u2026`),
+        restarted: (reason) => this.status.warn('The generator stopped and was restarted', [reason]),
+        loaded: (info) => {
+          const warm = Object.entries(info.warmupMs).map(([k, v]) => `${k} ${v!.toFixed(0)} ms`).join(', ');
+          this.status.info(`Model ready on ${info.backend}${info.backend === 'wasm' ? ` (${info.threads} thread${info.threads > 1 ? 's' : ''})` : ''}; warm-up step ${warm}.`, info.notes);
+        },
+      },
+    );
+    this.client = client;
+    this.loop = new MultiActLoop(client, m, {
+      reset: (keep) => this.rebuildMotion(keep),
+      step: (i, r, seg) => {
+        this.viewer.appendFrames(concatStep(r));
+        this.stepTimes.push(r.ms);
+        const total = this.timeline.segments.length;
+        this.status.info(`Generated ${i + 1}/${total}: ${seg.label} (${r.transLen}+${r.currLen} frames) in ${r.ms.toFixed(0)} ms.`);
+        this.embedApi?.post({ type: 'multiact:stepDone', index: i, total, frames: this.viewer.numFrames });
+        this.render();
+      },
+      state: (id, s, err) => {
+        this.states.set(id, s);
+        if (s === 'error' && err) {
+          const i = this.timeline.segments.findIndex((x) => x.id === id);
+          const label = this.timeline.segments[i]?.label ?? id;
+          this.status.error(`Step ${i + 1} (${label}) failed`, [err.message], 'The timeline is kept; edit it or press Retry.', () => this.loop?.retry());
+          this.embedApi?.post({ type: 'multiact:error', message: `step ${i + 1} (${label}) failed: ${err.message}` });
+        }
+        this.renderSoon();
+      },
+      idle: () => {
+        const n = this.timeline.segments.length;
+        if (n) this.status.info(`All ${n} action${n > 1 ? 's' : ''} generated: ${(this.viewer.numFrames / FPS).toFixed(1)} s of motion.`);
+      },
+    });
+    client.load().catch((e) => {
+      this.status.error('Could not start the model', [(e as Error).message], 'The timeline is kept; press Retry to try again.', () => this.loop?.retry());
+    });
+    this.loop.setTimeline(this.timeline);
+  }
+
+  private renderPending = false;
+
+  private renderSoon(): void {
+    if (this.renderPending) return;
+    this.renderPending = true;
+    queueMicrotask(() => { this.renderPending = false; this.render(); });
+  }
+
+  /** Re-creates the viewer's motion from the first `keep` steps (after an edit upstream). */
+  private rebuildMotion(keep: number, extra?: StepResult): void {
+    const results = (this.loop?.results() ?? []).slice(0, keep);
+    if (extra) results.push(extra);
+    const frames = assemble(results);
+    const n = frames.length / 315;
+    if (n === 0) { this.viewer.clearMotion(); return; }
+    const playing = this.viewer.playing || this.viewer.numFrames === 0;
+    this.viewer.setMotion({ fps: FPS, numFrames: n, frames }, { autoplay: playing, startFrame: Math.min(this.viewer.frame, n - 1) });
+  }
+
+  /** Applies an undoable edit. Programmer errors (bad edit) surface as a status message. */
+  edit(e: Edit): void {
+    try {
+      const r = commit(this.timeline, this.history, e);
+      this.setState(r.timeline, r.history);
+    } catch (err) {
+      this.status.error('That edit could not be applied', [(err as Error).message]);
+    }
+  }
+
+  undo(): void { if (canUndo(this.history)) { const r = undo(this.timeline, this.history); this.setState(r.timeline, r.history); } }
+  redo(): void { if (canRedo(this.history)) { const r = redo(this.timeline, this.history); this.setState(r.timeline, r.history); } }
+
+  private setState(t: Timeline, h: History): void {
+    this.timeline = t;
+    this.history = h;
+    if (this.selection && !t.segments.some((s) => s.id === this.selection)) this.selection = null;
+    if (this.alternatives) { this.alternatives = null; }
+    if (!this.opts.embed) this.autosave.save(t);
+    this.loop?.setTimeline(t);
+    this.render();
+  }
+
+  private insertIndexAfterSelection(): number {
+    const i = this.timeline.segments.findIndex((s) => s.id === this.selection);
+    return i < 0 ? this.timeline.segments.length : i + 1;
+  }
+
+  insert(label: string, index: number): void {
+    const m = this.manifest;
+    if (!m) return;
+    const seg = newSegment(this.timeline, m, label, randomSeed());
+    this.edit({ kind: 'insert', index, segment: seg });
+    this.selection = seg.id;
+    this.render();
+  }
+
+  private async runAlternatives(id: string): Promise<void> {
+    const index = this.timeline.segments.findIndex((s) => s.id === id);
+    if (index < 0 || !this.loop) return;
+    this.alternatives = { segmentId: id, index, results: null, previewing: null };
+    this.render();
+    try {
+      const results = await this.loop.alternatives(index, 4);
+      if (this.alternatives?.segmentId !== id) return;
+      this.alternatives.results = results;
+      this.status.info(`4 alternatives of step ${index + 1} in one batch: ${results[0].ms.toFixed(0)} ms. Preview one, then keep it.`);
+    } catch (e) {
+      this.alternatives = null;
+      this.status.error('Alternatives failed', [(e as Error).message]);
+    }
+    this.render();
+  }
+
+  private previewAlternative(k: number | null): void {
+    const a = this.alternatives;
+    if (!a?.results) return;
+    a.previewing = k;
+    if (k === null) this.rebuildMotion(this.timeline.segments.length);
+    else {
+      this.rebuildMotion(a.index, a.results[k]);
+      this.viewer.seek(this.spans[a.index]?.start ?? 0);
+      this.viewer.play();
+    }
+    this.render();
+  }
+
+  private keepAlternative(k: number): void {
+    const a = this.alternatives;
+    if (!a?.results) return;
+    const seed = a.results[k].seed;
+    this.alternatives = null;
+    this.rebuildMotion(a.index);
+    this.edit({ kind: 'update', id: a.segmentId, patch: { seed } });
+  }
+
+  shareUrl(): string {
+    const u = new URL(this.win.location.href);
+    u.hash = encodeShareLink(this.timeline);
+    return u.toString();
+  }
+
+  private async share(): Promise<void> {
+    const url = this.shareUrl();
+    this.win.history.replaceState(null, '', new URL(url).hash);
+    try {
+      await this.win.navigator.clipboard.writeText(url);
+      this.status.info('Share link copied to the clipboard (and shown in the address bar).', [url]);
+    } catch {
+      this.status.info('Share link (copy it from here or from the address bar):', [url]);
+    }
+  }
+
+  private async copyEmbedCode(): Promise<void> {
+    const code = embedCode(this.win.location.href, encodeShareLink(this.timeline));
+    try {
+      await this.win.navigator.clipboard.writeText(code);
+      this.status.info('Embed code copied:', [code]);
+    } catch {
+      this.status.info('Embed code (copy it from here):', [code]);
+    }
+  }
+
+  private onHashChange(): void {
+    const m = this.manifest;
+    if (!m) return;
+    const hash = this.win.location.hash;
+    if (!hash || hash === encodeShareLink(this.timeline)) return;
+    const r = decodeShareLink(hash, m);
+    if (r.problems.length) this.status.warn('The link could not be used in full', r.problems);
+    if (r.timeline) this.edit({ kind: 'replace', timeline: r.timeline });
+  }
+
+  private async exportAs(kind: 'glb' | 'bvh' | 'npz'): Promise<void> {
+    const frames = assemble(this.loop?.results() ?? []);
+    if (frames.length === 0) { this.status.warn('Nothing to export yet', ['Generate at least one step first.']); return; }
+    try {
+      const { exportMotion } = await import('./exportMotion');
+      const name = await exportMotion(kind, frames, this.body, this.timeline);
+      this.status.info(`Exported ${name} (${frames.length / 315} frames).`);
+    } catch (e) {
+      this.status.error(`Export as ${kind.toUpperCase()} failed`, [(e as Error).message]);
+    }
+  }
+
+  private onKey(ev: KeyboardEvent): void {
+    const t = ev.target as HTMLElement | null;
+    if (t && (t.tagName === 'INPUT' || t.tagName === 'SELECT' || t.tagName === 'TEXTAREA')) return;
+    if (this.opts.embed) return;
+    const mod = ev.ctrlKey || ev.metaKey;
+    if (mod && (ev.key === 'z' || ev.key === 'Z')) { ev.preventDefault(); if (ev.shiftKey) this.redo(); else this.undo(); }
+    else if (mod && (ev.key === 'y' || ev.key === 'Y')) { ev.preventDefault(); this.redo(); }
+  }
+
+  private onFrame(frame: number): void {
+    this.scrub?.setFrame(frame);
+    const at = spanAt(this.spans, frame);
+    const key = at ? at.span.index * 2 + (at.inTransition ? 1 : 0) : -1;
+    if (key !== this.nowKey) {
+      this.nowKey = key;
+      this.els.now.textContent = nowLabel(this.spans, frame);
+      this.view?.root.querySelectorAll('.seg.playing').forEach((e) => e.classList.remove('playing'));
+      if (at) this.view?.root.querySelector(`.seg[data-id="${CSS.escape(at.span.id)}"]`)?.classList.add('playing');
+    }
+  }
+
+  render(): void {
+    const m = this.manifest;
+    if (!m || !this.view) return;
+    this.spans = spans(this.timeline, m);
+    this.nowKey = -1;
+    const total = totalFrames(this.spans);
+    const width = this.els.timeline.clientWidth || 800;
+    const pxPerFrame = Math.max(1.5, Math.min(6, (width - 40) / Math.max(total, 240)));
+    this.view.render({ timeline: this.timeline, spans: this.spans, states: this.states, selection: this.selection, pxPerFrame });
+    this.scrub?.layout(total, this.viewer.numFrames, pxPerFrame);
+    const i = this.timeline.segments.findIndex((s) => s.id === this.selection);
+    const seg = i >= 0 ? this.timeline.segments[i] : null;
+    this.inspector?.show(seg, i, i > 0 ? this.timeline.segments[i - 1].label : null, seg ? this.states.get(seg.id) : undefined, modelOf(m, 'actor') !== undefined);
+    const a = this.alternatives;
+    this.inspector?.showAlternatives(a && a.segmentId === seg?.id ? a.results?.map((r) => r.seed) ?? null : null,
+      a !== null && a.results === null, a?.previewing ?? null);
+    this.toolbar?.update(canUndo(this.history), canRedo(this.history), this.timeline.segments.length > 0);
+    this.onFrame(this.viewer.frame);
+  }
+}
+
+function concatStep(r: StepResult): Float32Array {
+  const out = new Float32Array(r.transition.length + r.action.length);
+  out.set(r.transition, 0);
+  out.set(r.action, r.transition.length);
+  return out;
+}
+
+function timelineFromUnknownSafe(v: unknown, m: Manifest): { timeline: Timeline; problems: string[] } {
+  try {
+    return timelineFromUnknown(v, m);
+  } catch (e) {
+    return { timeline: emptyTimeline(m.id), problems: [`embed: timeline could not be read (${show((e as Error).message, 80)})`] };
+  }
+}
