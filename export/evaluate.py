@@ -33,7 +33,7 @@ from .rollout import macvae_step, multiact
 MACVAE_METHODS = ("macvae", "macvae_zero_canon", "macvae_prevnet_all", "macvae_shared_latent")
 INTERP_METHODS = ("actor_interp", "actor_interp_aligned")
 LONG_TERM_METHODS = ("macvae", "macvae_zero_canon", "actor_interp", "actor_interp_aligned")
-CHECKPOINT_NAMES = ("last.pt", "model.pt", "checkpoint.pt", "best.pt")
+CHECKPOINT_NAMES = ("ckpt.pt", "last.pt", "model.pt", "best.pt")
 
 
 @dataclass
