@@ -404,7 +404,10 @@ def render_report(body: BodyAsset, out_dir: Path) -> list[Path]:
     out = [render.render_views(out_dir / "tpose.png", body.positions, body.faces, ("front", "left", "top"),
                                body.rest_joints, PARENTS, title=f"{body.name}: rest T-pose, body frame (m)"),
            render.render_views(out_dir / "posed.png", v.numpy(), body.faces, ("front", "left"), p.numpy(), PARENTS,
-                               title="FK + LBS: arms raised, left forearm twisted 80 deg and bent, knee/hip flexed")]
+                               title="FK + LBS: arms raised, left forearm twisted 80 deg and bent, knee/hip flexed"),
+           render.render_views(out_dir / "hand.png", body.positions, body.faces, ("front", "top"),
+                               body.rest_joints, PARENTS, box=((0.4, 0.3, -0.2), (0.9, 0.6, 0.2)),
+                               title="rest T-pose, left hand: fingers along +x, palm down, thumb forward")]
     return out
 
 

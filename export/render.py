@@ -85,13 +85,28 @@ def draw_skeleton(ax, joints: np.ndarray, parents: Sequence[int], view: str = "f
 
 def render_views(path: str | Path, verts: np.ndarray, faces: np.ndarray, views: Sequence[str] = ("front", "left"),
                  joints: np.ndarray | None = None, parents: Sequence[int] | None = None, up: str = "y",
-                 title: str = "", grid: bool = True, size: float = 5.0, dpi: int = 130) -> Path:
-    """Render several views side by side into a PNG; optional skeleton overlay. Returns the path."""
+                 title: str = "", grid: bool = True, size: float = 5.0, dpi: int = 130,
+                 box: tuple[Sequence[float], Sequence[float]] | None = None) -> Path:
+    """Render several views side by side into a PNG; optional skeleton overlay. Returns the path.
+
+    box = (lo, hi) keeps only triangles whose vertices all lie in that axis-aligned box (a close-up).
+    """
+    faces = np.asarray(faces)
+    if box is not None:
+        inside = np.all((verts >= np.asarray(box[0])) & (verts <= np.asarray(box[1])), axis=1)
+        faces = faces[inside[faces].all(1)]
+        if len(faces) == 0:
+            raise ValueError(f"render.render_views: no triangle inside box {box}")
     fig, axes = plt.subplots(1, len(views), figsize=(size * len(views), size * 1.2), squeeze=False)
     for ax, view in zip(axes[0], views):
-        draw_mesh(ax, verts, faces, view, up)
+        cam = draw_mesh(ax, verts, faces, view, up)
         if joints is not None and parents is not None:
             draw_skeleton(ax, joints, parents, view, up)
+        if box is not None:
+            used = cam[np.unique(faces)]
+            pad = 0.02 * float(np.ptp(used, axis=0).max())
+            ax.set_xlim(used[:, 0].min() - pad, used[:, 0].max() + pad)
+            ax.set_ylim(used[:, 1].min() - pad, used[:, 1].max() + pad)
         ax.set_title(view, fontsize=9)
         ax.grid(grid, lw=0.3)
         ax.tick_params(labelsize=7)
