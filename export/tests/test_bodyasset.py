@@ -52,6 +52,11 @@ def test_t_pose_geometry(body):
         d = np.diff(chain, axis=0)
         d /= np.linalg.norm(d, axis=1, keepdims=True)
         assert (d[:, 0] * sx > 0.999).all(), f"{side} arm/hand not along {sx:+d}x: {d}"  # horizontal, straight
+        for finger in ("index", "middle", "ring", "pinky"):  # fingers extended along the arm axis
+            f = j[[J[f"{side}_{finger}{k}"] for k in (1, 2, 3)]]
+            df = np.diff(f, axis=0)
+            df /= np.linalg.norm(df, axis=1, keepdims=True)
+            assert (df[:, 0] * sx > 0.999).all(), f"{side} {finger} not along {sx:+d}x"
         leg = j[[J[f"{side}_hip"], J[f"{side}_knee"], J[f"{side}_ankle"]]]
         dl = np.diff(leg, axis=0)
         dl /= np.linalg.norm(dl, axis=1, keepdims=True)
