@@ -44,6 +44,7 @@ class Settings:
     long_sequences: int = 64
     seed: int = 0
     jerk_context: int = 10  # frames before/after the transition start in the jerk curve plot
+    budget_minutes: float = 0.0  # > 0: stop repeating (after >= 2 repetitions) when a section would overrun
     quick: bool = False
 
 
@@ -63,6 +64,14 @@ class Recognize:
     def __call__(self, motions: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         j, ln = self.data.joints(motions, self.max_len)
         return self.model.predict(j, ln)
+
+
+def _out_of_time(settings: Settings, r: int, started: float, share: float) -> bool:
+    """True when another repetition of a section (given `share` of the budget) would overrun."""
+    if settings.budget_minutes <= 0 or r + 1 < 2:
+        return False
+    per = (time.time() - started) / (r + 1)
+    return time.time() - started + per > share * settings.budget_minutes * 60
 
 
 def _capped(labels: np.ndarray, cap: int, rng: np.random.Generator, eligible: np.ndarray | None = None) -> np.ndarray:
@@ -200,6 +209,7 @@ def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print)
         per_rep.setdefault(key, []).append(float(value))
 
     curves: dict[str, np.ndarray] = {"real_test": np.nanmean(real["test"]["t_curves"], 0)}
+    t_sec = time.time()
     for r in range(settings.reps):
         tr = time.time()
         gen_idx = _capped(test_w.action, settings.cap_per_label, rng)
@@ -243,9 +253,16 @@ def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print)
             if r == 0:
                 curves[name] = np.nanmean(tcurves, 0)
         log(f"evaluate: repetition {r + 1}/{settings.reps} action+transition in {time.time() - tr:.0f}s")
+        if _out_of_time(settings, r, t_sec, 0.55):
+            log(f"evaluate: time budget: action+transition stop after {r + 1} repetitions")
+            break
+    reps_done = r + 1
     results = {k: metrics.mean_interval(v) for k, v in per_rep.items()}
     results.update(_long_term(data, rec, models, settings, rng, gen, real, log))
-    results["meta"] = {"settings": asdict(settings), "labels": list(data.labels), "methods": methods,
+    long_reps = results.pop("_long_reps", 0)
+    results["meta"] = {"settings": asdict(settings),
+                       "reps_done": {"action_transition": reps_done, "long_term": long_reps},
+                       "labels": list(data.labels), "methods": methods,
                        "windows": {"train": len(train_w), "test": len(test_w)}, "fps": fps,
                        "seconds": time.time() - t0, "source": data.source,
                        "jerk_curves": {k: [None if np.isnan(x) else float(x) for x in v] for k, v in curves.items()},
@@ -264,6 +281,7 @@ def _long_term(data, rec, models, settings, rng, gen, real, log) -> dict:
     methods = [m for m in LONG_TERM_METHODS if m in models or m in INTERP_METHODS]
     steps = settings.long_steps
     vals: dict[str, np.ndarray] = {}
+    t_sec = time.time()
     for r in range(settings.reps):
         tr = time.time()
         labels = label_walks(pairs, settings.long_sequences, steps, rng)
@@ -293,8 +311,13 @@ def _long_term(data, rec, models, settings, rng, gen, real, log) -> dict:
                 for key, v in row.items():
                     vals.setdefault(f"long_term.{name}.{key}", np.full((settings.reps, steps), np.nan))[r, k] = v
         log(f"evaluate: repetition {r + 1}/{settings.reps} long-term in {time.time() - tr:.0f}s")
-    out = {}
+        if _out_of_time(settings, r, t_sec, 0.45):
+            log(f"evaluate: time budget: long-term stops after {r + 1} repetitions")
+            break
+    done = r + 1
+    out: dict = {"_long_reps": done}
     for key, v in vals.items():
+        v = v[:done]
         out[key] = [None if np.isnan(v[:, k]).any() else metrics.mean_interval(v[:, k]) for k in range(steps)]
     return out
 
@@ -349,12 +372,16 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--runs", default="runs")
     ap.add_argument("--out", default="reports")
     ap.add_argument("--reps", type=int, default=None)
+    ap.add_argument("--budget-minutes", type=float, default=None,
+                    help="stop repeating a section (after 2 repetitions) when it would overrun its share")
     ap.add_argument("--threads", type=int, default=1)
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
     settings = QUICK if args.quick else Settings()
     if args.reps:
         settings.reps = args.reps
+    if args.budget_minutes is not None:
+        settings.budget_minutes = args.budget_minutes
     runs = Path(args.runs)
     recognizer, _ = load_recognizer(runs / "recognizer" / "recognizer.pt")
     models, used = {}, {}

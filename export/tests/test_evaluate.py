@@ -133,3 +133,16 @@ def test_label_walks_follow_seen_pairs():
     assert all((int(a), int(b)) in seen for row in w for a, b in zip(row[:-1], row[1:]))
     with pytest.raises(ValueError, match="no label pairs"):
         label_walks(np.zeros((0, 2)), 2, 3, np.random.default_rng(0))
+
+
+def test_time_budget_keeps_at_least_two_repetitions():
+    import time
+    from dataclasses import replace
+
+    from export.evaluate import _out_of_time
+    s = replace(QUICK, budget_minutes=0.001)  # 0.06 s
+    start = time.time() - 1.0
+    assert not _out_of_time(s, 0, start, 0.5)  # never before 2 repetitions
+    assert _out_of_time(s, 1, start, 0.5)
+    assert not _out_of_time(replace(QUICK, budget_minutes=0.0), 5, start, 0.5)  # no budget: never stop
+    assert not _out_of_time(replace(QUICK, budget_minutes=60.0), 1, start, 0.5)
