@@ -77,6 +77,9 @@ function scratchA(n: number): Float64Array {
   return scratch;
 }
 const features = new Float64Array(POSEDIRS_FEATURES);
+/** Indices of the non-zero pose features (joints at rest contribute nothing). */
+const active = new Int32Array(POSEDIRS_FEATURES);
+let activeCount = 0;
 
 function skinOne(body: Body, A: Float64Array, useDirs: boolean, v: number, out: Vec, o: number): void {
   const P = body.positions;
@@ -86,8 +89,8 @@ function skinOne(body: Body, A: Float64Array, useDirs: boolean, v: number, out: 
     const F = POSEDIRS_FEATURES;
     let dx = 0, dy = 0, dz = 0;
     const bx = 3 * v * F, by = bx + F, bz = by + F;
-    for (let k = 0; k < F; k++) {
-      const f = features[k];
+    for (let i = 0; i < activeCount; i++) {
+      const k = active[i], f = features[k];
       dx += D[bx + k] * f; dy += D[by + k] * f; dz += D[bz + k] * f;
     }
     x += dx; y += dy; z += dz;
@@ -108,7 +111,11 @@ function prepare(body: Body, worldRot: Vec, worldPos: Vec): boolean {
   const A = scratchA(body.parents.length);
   skinningMatrices(body.restJoints, worldRot, worldPos, A);
   const useDirs = body.posedirs !== undefined;
-  if (useDirs) poseFeatures(body.parents, worldRot, features);
+  if (useDirs) {
+    poseFeatures(body.parents, worldRot, features);
+    activeCount = 0;
+    for (let k = 0; k < POSEDIRS_FEATURES; k++) if (Math.abs(features[k]) > 1e-7) active[activeCount++] = k; // float32 FK noise at rest
+  }
   return useDirs;
 }
 

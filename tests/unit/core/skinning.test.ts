@@ -57,7 +57,9 @@ describe('skinning', () => {
       const rand = prng(withDirs ? 2 : 1);
       const body = tinyBody(22, 25, withDirs);
       for (let t = 0; t < 5; t++) {
-        const poses = new Float64Array(156).map(() => (rand() - 0.5) * 2);
+        // t = 0: only the left elbow bent (most pose features are zero and skipped)
+        const poses = t === 0 ? new Float64Array(156) : new Float64Array(156).map(() => (rand() - 0.5) * 2);
+        if (t === 0) poses.set([0.3, 1.1, -0.2], 3 * 18);
         const frame = axisAngleToFrame(poses, 0, [rand(), rand(), rand()], 0, new Float32Array(FRAME_DIM)) as Float32Array;
         const { rot, pos } = pose(body, frame);
         const out = skinVertices(body, rot, pos, new Float32Array(75));
