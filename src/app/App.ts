@@ -2,7 +2,6 @@
  * The app controller: owns the timeline (plain state + history), the ephemeral UI state, the
  * generation loop and its worker, and keeps the views and the 3D viewer in step with them.
  */
-import { parseBodyAsset } from '../core/bodyAsset';
 import type { Body } from '../core/body';
 import { modelOf, parseManifest, show, type Manifest } from '../core/manifest';
 import { assemble, MultiActLoop, type SegmentState, type StepResult } from '../core/multiact';
@@ -42,6 +41,8 @@ export interface AppOptions {
   bundleUrl: string;
   embed: boolean;
   prefer: BackendPreference;
+  /** The body the page loads (with its bytes, checked against the manifest); null if it failed. */
+  body: Promise<{ body: Body; bytes: Uint8Array } | null>;
 }
 
 interface Alternatives {
@@ -73,6 +74,7 @@ export class App {
   private embedApi: EmbedApi | null = null;
   private readonly autosave = new Autosave();
   private nowKey = -1;
+  private imported = false;
   private scrubResume = false;
   private readonly viewer: Viewer;
   private readonly els: AppElements;
@@ -117,7 +119,7 @@ export class App {
     this.timeline = emptyTimeline(m.id);
     this.buildViews(m);
     const problems = this.initialTimeline(m);
-    void this.loadBody(m);
+    void this.checkBody(m);
     this.startGenerator(m);
     this.render();
     if (problems.length) this.status.warn('Some of the saved or shared timeline could not be used', problems);
@@ -197,18 +199,30 @@ export class App {
     this.viewer.on('frame', (d) => this.onFrame(d.frame));
   }
 
-  private async loadBody(m: Manifest): Promise<void> {
-    try {
-      const bytes = await this.fetchBytes(m.body.file, 'body');
-      if (bytes.length !== m.body.bytes) throw new Error(`the body file ${m.body.file} has ${bytes.length} bytes, the manifest says ${m.body.bytes}`);
-      const sha = await sha256Hex(bytes);
-      if (sha !== null && sha !== m.body.sha256) throw new Error(`the body file ${m.body.file} is corrupt (sha256 ${sha.slice(0, 12)}... differs from the manifest)`);
-      this.body = parseBodyAsset(bytes);
-      this.viewer.setBody(this.body);
-      if (this.viewer.numFrames > 0) this.viewer.seek(this.viewer.frame);
-    } catch (e) {
-      this.status.error('Could not load the body', [(e as Error).message], 'Motion is still generated; export works without the body except GLB.');
+  /** Checks the body that the page loaded against the manifest (a mismatch is reported, not fatal). */
+  private async checkBody(m: Manifest): Promise<void> {
+    const loaded = await this.opts.body.catch(() => null);
+    if (!loaded) return; // the page already said why
+    this.body = loaded.body;
+    const { bytes } = loaded;
+    const sha = bytes.length === m.body.bytes ? await sha256Hex(bytes) : null;
+    if (bytes.length !== m.body.bytes || (sha !== null && sha !== m.body.sha256)) {
+      this.status.warn('The body file does not match the model bundle', [
+        `${m.body.file}: ${bytes.length} bytes${sha ? `, sha256 ${sha.slice(0, 12)}...` : ''}; the manifest says ${m.body.bytes} bytes, sha256 ${m.body.sha256.slice(0, 12)}...`,
+      ], 'The motion is still generated; the body may look wrong.');
     }
+  }
+
+  /** The viewer now shows a motion from a file: stop feeding it generated steps until the next edit. */
+  showImported(): void {
+    this.imported = true;
+  }
+
+  /** Back to the timeline's motion after an imported one. */
+  showTimeline(): void {
+    if (!this.imported) return;
+    this.imported = false;
+    this.rebuildMotion(this.loop?.results().length ?? 0);
   }
 
   private modelFiles(m: Manifest): ModelFile[] {
@@ -235,7 +249,7 @@ export class App {
     this.loop = new MultiActLoop(client, m, {
       reset: (keep) => this.rebuildMotion(keep),
       step: (i, r, seg) => {
-        this.viewer.appendFrames(concatStep(r));
+        if (!this.imported) this.viewer.appendFrames(concatStep(r));
         this.stepTimes.push(r.ms);
         const total = this.timeline.segments.length;
         this.status.info(`Generated ${i + 1}/${total}: ${seg.label} (${r.transLen}+${r.currLen} frames) in ${r.ms.toFixed(0)} ms.`);
@@ -273,6 +287,7 @@ export class App {
 
   /** Re-creates the viewer's motion from the first `keep` steps (after an edit upstream). */
   private rebuildMotion(keep: number, extra?: StepResult): void {
+    if (this.imported) return;
     const results = (this.loop?.results() ?? []).slice(0, keep);
     if (extra) results.push(extra);
     const frames = assemble(results);
@@ -296,6 +311,7 @@ export class App {
   redo(): void { if (canRedo(this.history)) { const r = redo(this.timeline, this.history); this.setState(r.timeline, r.history); } }
 
   private setState(t: Timeline, h: History): void {
+    if (this.imported) { this.imported = false; this.rebuildMotion(this.loop?.results().length ?? 0); }
     this.timeline = t;
     this.history = h;
     if (this.selection && !t.segments.some((s) => s.id === this.selection)) this.selection = null;

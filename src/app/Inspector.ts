@@ -123,7 +123,9 @@ export class Inspector {
       ? 'The first action comes from ACTOR (no transition).'
       : unseen
         ? `${prevLabel} \u2192 ${seg.label} never occurs in the training data: the transition is the model's guess, not learned.`
-        : prevLabel ? `${prevLabel} \u2192 ${seg.label} was seen ${pairCount(this.m, prevLabel, seg.label)} time(s) in training.` : '';
+        : prevLabel && this.m.pairsSeen.length === 0
+          ? 'This model bundle does not list which pairs it saw in training.'
+          : prevLabel ? `${prevLabel} \u2192 ${seg.label} was seen ${pairCount(this.m, prevLabel, seg.label)} time(s) in training.` : '';
     if (state === 'error') this.note.textContent += ' This step failed; see the status line.';
     this.style.value = seg.style;
     this.duration.max = String(maxDuration(transitionOf(seg, this.m)));
