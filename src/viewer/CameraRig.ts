@@ -63,7 +63,8 @@ export class CameraRig {
   /** Per display frame: `root` is the body root in three.js coordinates, `dt` in seconds. */
   update(root: Vector3 | null, dt: number): void {
     if (this.follow && root) {
-      this.goal.set(root.x, this.targetHeight, root.z);
+      // Horizontal only: the height the user orbits around is theirs to keep.
+      this.goal.set(root.x, this.controls.target.y, root.z);
       const a = 1 - Math.exp(-this.rate * dt);
       this.delta.subVectors(this.goal, this.controls.target).multiplyScalar(a);
       this.controls.target.add(this.delta);

@@ -15,6 +15,7 @@ import { validateFrames } from './validateFrames';
  */
 export type PlayerEvent = 'frame' | 'play' | 'pause' | 'ended' | 'motion' | 'append';
 
+/** Passed to listeners; the same object is reused for every event, so copy what you keep. */
 export interface FrameEventDetail { frame: number; time: number; numFrames: number }
 
 /** Tolerance for summed display intervals (1/120 s x 60 must reach frame 20, not 19.999...). */
@@ -33,6 +34,7 @@ export class MotionPlayer {
   private rate = 1;
   loop: boolean;
   private readonly listeners = new Map<PlayerEvent, Set<Listener>>();
+  private readonly detail: FrameEventDetail = { frame: 0, time: 0, numFrames: 0 };
 
   constructor(opts: { fps?: number; loop?: boolean; speed?: number } = {}) {
     this.fps = opts.fps ?? 20;
@@ -69,8 +71,10 @@ export class MotionPlayer {
   private emit(type: PlayerEvent): void {
     const set = this.listeners.get(type);
     if (!set || set.size === 0) return;
-    const detail: FrameEventDetail = { frame: this.frame, time: this.time, numFrames: this.count };
-    for (const fn of set) fn(detail);
+    // One reused detail object (no allocation in the render loop): read it inside the callback.
+    const d = this.detail;
+    d.frame = this.frame; d.time = this.time; d.numFrames = this.count;
+    for (const fn of set) fn(d);
   }
 
   /** Replace the motion. `frames` is copied. Position goes to `startFrame` (default 0). */
