@@ -5,7 +5,7 @@
   the model was trained and evaluated on). Parsed with `ast.literal_eval`, never imported.
 - recursive/stats.pkl: {label id: {"tr_len": [...], "S2_len": [...]}} (transition and action
   lengths seen per label; main/generator.py uses int(mean(tr_len)) and int(mean(S2_len)) + 2).
-  Unpickled with an allow-list (builtins, collections, numpy, torch tensors only).
+  Unpickled with an allow-list (plain containers and numbers, numpy arrays, torch tensors).
 """
 
 from __future__ import annotations
@@ -19,7 +19,16 @@ from pathlib import Path
 LABEL_FILE = Path("data/datautils/babel_label.py")
 STATS_FILE = Path("recursive/stats.pkl")
 TRANSITION = "transition"
-_SAFE_MODULES = ("builtins", "collections", "copyreg", "_codecs", "numpy", "torch")
+_SAFE_BUILTINS = {"dict", "list", "tuple", "set", "frozenset", "int", "float", "bool", "str", "bytes",
+                  "bytearray", "complex", "slice", "range"}
+_SAFE_GLOBALS = {
+    ("collections", "OrderedDict"), ("collections", "defaultdict"), ("_codecs", "encode"),
+    ("numpy", "ndarray"), ("numpy", "dtype"),
+    ("numpy.core.multiarray", "_reconstruct"), ("numpy.core.multiarray", "scalar"),
+    ("numpy._core.multiarray", "_reconstruct"), ("numpy._core.multiarray", "scalar"),
+    ("torch._utils", "_rebuild_tensor_v2"), ("torch._tensor", "_rebuild_from_type_v2"),
+    ("torch.storage", "_load_from_bytes"),
+}
 
 
 class ReleaseError(ValueError):
@@ -81,7 +90,9 @@ def read_labels(release: Path) -> tuple[dict[str, int], list[str]]:
 
 class _AllowListUnpickler(pickle.Unpickler):
     def find_class(self, module: str, name: str):
-        if module.split(".")[0] not in _SAFE_MODULES:
+        allowed = (module == "builtins" and name in _SAFE_BUILTINS) or (module, name) in _SAFE_GLOBALS \
+            or (module == "torch" and name.endswith("Storage"))
+        if not allowed:
             raise ReleaseError(f"babel: stats.pkl wants {module}.{name}, which is not allowed")
         return super().find_class(module, name)
 
