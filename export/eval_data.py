@@ -64,7 +64,8 @@ class EvalData:
     rest_joints: np.ndarray  # (52, 3) body frame
     parents: list[int]
     windows: dict[str, Windows]  # split -> real windows (never mirrored)
-    segment_frames: dict[tuple[str, bool], list[np.ndarray]] = field(default_factory=dict)  # (split, mirrored)
+    # (split, mirrored) -> list of (L_i, 315) motions, or a callable returning an iterable of them
+    segment_frames: dict[tuple[str, bool], object] = field(default_factory=dict)
     segment_labels: dict[tuple[str, bool], np.ndarray] = field(default_factory=dict)
     source: str = ""
 
@@ -97,16 +98,30 @@ class EvalData:
     def segments(self, split: str, mirrored: bool = False, max_len: int | None = None) -> SegmentSet:
         """Action segments of a split as joints; mirrored=True adds the mirrored copies (training only)."""
         keys = [(split, False)] + ([(split, True)] if mirrored else [])
-        motions, labels = [], []
+        joints, labels = [], []
         for k in keys:
             if k not in self.segment_frames:
                 if k[1]:
                     continue
                 raise KeyError(f"eval_data.segments: no {split!r} segments (have {sorted(self.segment_frames)})")
-            motions += list(self.segment_frames[k])
+            src = self.segment_frames[k]
+            chunk: list[np.ndarray] = []
+            for m in list(src() if callable(src) else src) + [None]:  # FK in chunks: joints only are kept
+                if m is not None:
+                    chunk.append(m)
+                if chunk and (m is None or len(chunk) == 256):
+                    j, ln = self.joints(chunk, max_len)
+                    joints += [j[i, :ln[i]] for i in range(len(chunk))]
+                    chunk = []
             labels.append(np.asarray(self.segment_labels[k], np.int64))
-        j, ln = self.joints(motions, max_len)
-        return SegmentSet(j, ln, np.concatenate(labels) if labels else np.zeros(0, np.int64))
+        lab = np.concatenate(labels) if labels else np.zeros(0, np.int64)
+        if len(joints) != len(lab):
+            raise ValueError(f"eval_data.segments: {len(joints)} {split} segments but {len(lab)} labels")
+        t = max((len(j) for j in joints), default=1)
+        pad = np.zeros((len(joints), t, BODY_JOINTS, 3), np.float32)
+        for i, j in enumerate(joints):
+            pad[i, :len(j)] = j
+        return SegmentSet(pad, np.array([len(j) for j in joints], np.int64), lab)
 
     def mean_lengths(self, split: str = "test") -> tuple[np.ndarray, np.ndarray]:
         """Per-label mean transition and action length over a split's windows (labels as S_c);
@@ -121,15 +136,38 @@ class EvalData:
         return tl, np.maximum(al, 1)
 
 
-def load_eval_data(corpus: str | Path | None = None, body: str | Path | None = None) -> EvalData:
-    """Build EvalData from the corpus cache and the body asset."""
+SEGMENT_MAX = 160  # frames kept of a long segment (centre crop); recognizer crops of <= 120 lie inside
+
+
+def load_eval_data(corpus: str | Path | None = None, body: str | Path | None = None,
+                   segment_max: int = SEGMENT_MAX) -> EvalData:
+    """Build EvalData from the corpus cache (export.corpus_data) and the body asset. Windows: real
+    clips only (mirrored copies are never evaluated); segments: real and mirrored, loaded lazily."""
     from . import bodyasset
-    from . import corpus_data  # the corpus engineer's reader
+    from . import corpus_data
 
     b = bodyasset.load_body(body or DEFAULT_BODY)
     c = corpus_data.load_corpus(corpus) if corpus else corpus_data.load_corpus()
-    return _from_corpus(c, b, str(corpus or "export/.cache/corpus"))
-
-
-def _from_corpus(c, body, source: str) -> EvalData:
-    raise NotImplementedError("eval_data: corpus adapter pending the corpus format")
+    info_sha = c.info.get("body", {}).get("sha256")
+    windows = {}
+    for split in corpus_data.SPLITS:
+        idx = c.window_indices(split, mirrored=False)
+        n = len(idx)
+        frames = np.zeros((n, 120, 315), np.float32)
+        cols = {k: np.zeros(n, np.int64) for k in ("prev_len", "trans_len", "curr_len", "prev_action", "action", "style")}
+        for k, i in enumerate(idx):
+            w = c.window(i)
+            frames[k, :len(w.motion)] = w.motion
+            for name, v in (("prev_len", w.len_p), ("trans_len", w.len_t), ("curr_len", w.len_c),
+                            ("prev_action", w.label_p), ("action", w.label_c), ("style", w.style)):
+                cols[name][k] = v
+        windows[split] = Windows(frames, **cols)
+    seg_frames, seg_labels = {}, {}
+    for split in corpus_data.SPLITS:
+        for mirrored in (False, True):
+            idx = c.segment_indices(split, mirrored=mirrored)
+            seg_frames[(split, mirrored)] = (lambda idx=idx: (c.segment(i, segment_max).motion for i in idx))
+            seg_labels[(split, mirrored)] = np.array([c.label_id(c.segments[i]["label"]) for i in idx], np.int64)
+    source = f"{c.path} (body sha256 {info_sha})"
+    return EvalData(list(c.labels), np.asarray(b.rest_joints, np.float32), list(b.parents), windows,
+                    seg_frames, seg_labels, source)
