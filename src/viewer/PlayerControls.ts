@@ -106,7 +106,8 @@ export class PlayerControls {
     const v = this.viewer;
     switch (e.key) {
       case ' ':
-        if (tag === 'BUTTON' || tag === 'INPUT') return;
+        // Space clicks a focused button or checkbox natively; on the scrub bar it is ours.
+        if (tag === 'BUTTON' || (tag === 'INPUT' && (t as HTMLInputElement).type !== 'range')) return;
         v.toggle(); break;
       case 'ArrowRight': v.step(e.shiftKey ? 10 : 1); break;
       case 'ArrowLeft': v.step(e.shiftKey ? -10 : -1); break;

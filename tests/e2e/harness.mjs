@@ -2,7 +2,7 @@
  * End-to-end harness (node:test + playwright-core + headless /usr/bin/chromium) against the BUILT page.
  *
  *   import { startApp } from './harness.mjs';
- *   const app = await startApp();            // vite build (once, cached by source mtimes), vite preview, browser
+ *   const app = await startApp();            // vite build (once per process, private folder), vite preview, browser
  *   const { page, errors } = await app.open('?seed=1');
  *   ...; await app.screenshot(page, 'name'); // tests/e2e/out/name.png
  *   await app.close();                       // browser and server stopped
@@ -20,50 +20,32 @@ import { chromium } from 'playwright-core';
 
 export const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 export const OUT_DIR = path.join(ROOT, 'tests/e2e/out');
-const DIST = path.join(ROOT, 'dist');
 const VITE = path.join(ROOT, 'node_modules/vite/bin/vite.js');
 export const CHROMIUM = process.env.CHROMIUM_PATH || '/usr/bin/chromium';
 export const CHROMIUM_ARGS = [
   '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
   '--disable-sync', '--no-first-run', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
 ];
-const SOURCES = ['index.html', 'src', 'public', 'vite.config.ts', 'package.json'];
-
-function newestMtime(p) {
-  let st;
-  try { st = fs.statSync(p); } catch { return 0; }
-  if (!st.isDirectory()) return st.mtimeMs;
-  let m = st.mtimeMs;
-  for (const e of fs.readdirSync(p)) m = Math.max(m, newestMtime(path.join(p, e)));
-  return m;
-}
+let built = null;
 
 /**
- * `vite build` unless dist/ is newer than every source (E2E_FORCE_BUILD=1 forces it). A lock directory
- * serialises builds when several test files run at once.
+ * `vite build` of the working tree into a private folder for this process (tests/e2e/out/dist-<pid>),
+ * once per process. Private, so concurrent test runs (other files, other people) never rebuild the
+ * bundle another run is serving; `--bypass-lock` because those runs are expected.
  */
-export async function buildOnce() {
-  fs.mkdirSync(OUT_DIR, { recursive: true });
-  const lock = path.join(OUT_DIR, '.build-lock');
-  const t0 = Date.now();
-  for (;;) {
-    try { fs.mkdirSync(lock); break; } catch (e) {
-      if (e.code !== 'EEXIST') throw e;
-      if (Date.now() - t0 > 300_000) throw new Error(`harness.buildOnce: lock ${lock} held for 5 min; remove it if no build runs`);
-      await new Promise((r) => setTimeout(r, 500));
-    }
+export function buildOnce() {
+  if (!built) {
+    built = (async () => {
+      const dir = path.join(OUT_DIR, `dist-${process.pid}`);
+      fs.mkdirSync(OUT_DIR, { recursive: true });
+      const t0 = Date.now();
+      const r = spawnSync(process.execPath, [VITE, 'build', '--bypass-lock', '--logLevel', 'warn', '--outDir', dir, '--emptyOutDir'], { cwd: ROOT, encoding: 'utf8' });
+      if (r.status !== 0) throw new Error(`harness.buildOnce: vite build failed (exit ${r.status}):\n${r.stdout}\n${r.stderr}`);
+      process.once('exit', () => fs.rmSync(dir, { recursive: true, force: true }));
+      return { dir, ms: Date.now() - t0 };
+    })();
   }
-  try {
-    const stamp = path.join(DIST, 'index.html');
-    const fresh = !process.env.E2E_FORCE_BUILD && fs.existsSync(stamp)
-      && fs.statSync(stamp).mtimeMs > Math.max(...SOURCES.map((s) => newestMtime(path.join(ROOT, s))));
-    if (fresh) return { built: false };
-    const r = spawnSync(process.execPath, [VITE, 'build', '--logLevel', 'warn'], { cwd: ROOT, encoding: 'utf8' });
-    if (r.status !== 0) throw new Error(`harness.buildOnce: vite build failed (exit ${r.status}):\n${r.stdout}\n${r.stderr}`);
-    return { built: true };
-  } finally {
-    fs.rmdirSync(lock);
-  }
+  return built;
 }
 
 function freePort() {
@@ -74,10 +56,11 @@ function freePort() {
   });
 }
 
-/** `vite preview` of dist/ on a free localhost port; resolves once it answers. */
-export async function startServer() {
+/** `vite preview` of a built folder (default: this process's build) on a free localhost port; resolves once it answers. */
+export async function startServer(dir) {
+  const outDir = dir ?? (await buildOnce()).dir;
   const port = await freePort();
-  const child = spawn(process.execPath, [VITE, 'preview', '--host', '127.0.0.1', '--port', String(port), '--strictPort'], {
+  const child = spawn(process.execPath, [VITE, 'preview', '--bypass-lock', '--outDir', outDir, '--host', '127.0.0.1', '--port', String(port), '--strictPort'], {
     cwd: ROOT, stdio: ['ignore', 'pipe', 'pipe'],
   });
   let log = '';
@@ -120,7 +103,6 @@ export async function launchBrowser(viewport = { width: 1000, height: 720 }) {
  * `errors`, and waits for `window.__multiact.ready`.
  */
 export async function startApp(opts = {}) {
-  await buildOnce();
   const server = await startServer();
   let browser;
   try { browser = await launchBrowser(opts.viewport); } catch (e) { await server.stop(); throw e; }

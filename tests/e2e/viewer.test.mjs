@@ -79,4 +79,43 @@ describe('viewer page', { timeout: 240_000 }, () => {
     t.diagnostic(`after garbage: "${err.text}"; frame ${g0} -> ${g1}`);
     assert.deepEqual(errors, []);
   });
+
+  it('keyboard, scrub bar and appendFrames drive playback without restarting it', async (t) => {
+    const { page, errors } = await app.open();
+    await dropFile(page, '#stage', fs.readFileSync(FIXTURE), 'walk.npz');
+    await page.waitForFunction(() => window.__multiact.numFrames() > 0, null, { timeout: 10_000 });
+    await page.locator('canvas.viewer-canvas').focus();
+    await page.keyboard.press('Space');
+    assert.equal(await page.evaluate(() => window.__multiact.playing()), false, 'Space did not pause');
+    const p0 = await page.evaluate(() => window.__multiact.frame());
+    await page.keyboard.press('ArrowRight');
+    await page.keyboard.press('ArrowRight');
+    const p1 = await page.evaluate(() => window.__multiact.frame());
+    const n = await page.evaluate(() => window.__multiact.numFrames());
+    assert.equal(p1, (p0 + 2) % n, `ArrowRight x2 moved ${p0} -> ${p1}`);
+    await page.keyboard.press('ArrowLeft');
+    assert.equal(await page.evaluate(() => window.__multiact.frame()), (p0 + 1) % n);
+    await page.locator('.pc-scrub').fill('17');
+    assert.equal(await page.evaluate(() => window.__multiact.frame()), 17, 'the scrub bar did not seek');
+    assert.match(await page.locator('.pc-readout').textContent(), /frame 18 \/ 30/);
+    await page.keyboard.press('Space');
+    assert.equal(await page.evaluate(() => window.__multiact.playing()), true, 'Space did not resume');
+
+    // Growing motion: no loop, append while playing; the clock keeps its place and plays on.
+    const r = await page.evaluate(async () => {
+      const v = window.__multiact.viewer;
+      v.loop = false;
+      v.seek(5);
+      const before = v.frame;
+      v.appendFrames(v.frames.slice());
+      const after = v.frame;
+      await new Promise((res) => setTimeout(res, 600));
+      return { before, after, later: v.frame, numFrames: v.numFrames, playing: v.playing };
+    });
+    t.diagnostic(`append: frame ${r.before} -> ${r.after} at append, ${r.later} 0.6 s later, ${r.numFrames} frames`);
+    assert.equal(r.numFrames, 2 * n);
+    assert.equal(r.after, r.before, 'appendFrames moved the clock');
+    assert.ok(r.later > r.after && r.playing, 'playback did not continue after appendFrames');
+    assert.deepEqual(errors, []);
+  });
 });
