@@ -150,7 +150,10 @@ def export(model, path: str) -> str:
 
 def run_onnx(path: str, inputs: dict[str, torch.Tensor]) -> np.ndarray:
     import onnxruntime as ort
-    sess = ort.InferenceSession(path, providers=["CPUExecutionProvider"])
+    opts = ort.SessionOptions()
+    opts.intra_op_num_threads = 1
+    opts.inter_op_num_threads = 1
+    sess = ort.InferenceSession(path, sess_options=opts, providers=["CPUExecutionProvider"])
     feeds = {i.name: inputs[i.name].numpy() for i in sess.get_inputs()}
     return sess.run(None, feeds)[0]
 

@@ -6,6 +6,15 @@ import torch
 from export.models import MACVAE, MACVAEConfig, build_model, load_checkpoint, save_checkpoint
 from export.models import layers as L
 
+
+@pytest.fixture(autouse=True, scope="module")
+def _one_thread():
+    """2 shared cores: torch's default thread pool oversubscribes them (20x slower steps)."""
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)
+
 D = 32
 
 

@@ -10,6 +10,15 @@ import torch
 from export import onnx_export as ox
 from export.models import MACVAE, Actor, ActorConfig, MACVAEConfig
 
+
+@pytest.fixture(autouse=True, scope="module")
+def _one_thread():
+    """2 shared cores: torch's default thread pool oversubscribes them (20x slower steps)."""
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)
+
 LABELS = ("walk", "kick", "wave")
 
 
