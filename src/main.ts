@@ -143,7 +143,7 @@ window.__multiact = {
   frames: () => Array.from(viewer.frames),
   shareUrl: () => app.shareUrl(),
   bodyScreenBox: () => viewer.bodyScreenBox(),
-  setBodyVisible: (v) => { const m = viewer.skinnedBody?.mesh; if (m) m.visible = v; },
+  setBodyVisible: (v) => { viewer.bodyVisible = v; },
   view: (dir) => viewer.view(dir),
 };
 

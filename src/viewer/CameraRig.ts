@@ -60,17 +60,25 @@ export class CameraRig {
     this.camera.updateProjectionMatrix();
   }
 
-  /** Per display frame: `root` is the body root in three.js coordinates, `dt` in seconds. */
-  update(root: Vector3 | null, dt: number): void {
+  /**
+   * Per display frame: `root` is the body root in three.js coordinates, `dt` in seconds.
+   * Returns true when the camera moved (follow glide or orbit damping), i.e. a redraw is due.
+   */
+  update(root: Vector3 | null, dt: number): boolean {
+    let moved = false;
     if (this.follow && root) {
       // Horizontal only: the height the user orbits around is theirs to keep.
       this.goal.set(root.x, this.controls.target.y, root.z);
-      const a = 1 - Math.exp(-this.rate * dt);
-      this.delta.subVectors(this.goal, this.controls.target).multiplyScalar(a);
-      this.controls.target.add(this.delta);
-      this.camera.position.add(this.delta);
+      this.delta.subVectors(this.goal, this.controls.target);
+      if (this.delta.lengthSq() > 1e-8) {
+        this.delta.multiplyScalar(1 - Math.exp(-this.rate * dt));
+        this.controls.target.add(this.delta);
+        this.camera.position.add(this.delta);
+        moved = true;
+      }
     }
-    this.controls.update(dt);
+    // OrbitControls.update returns true while the view changes (damping included).
+    return this.controls.update(dt) || moved;
   }
 
   /** Jump the target onto the root at once (after a new motion), keeping the orbit offset. */

@@ -57,6 +57,8 @@ export class Viewer {
   private readonly restFrame = new Float32Array(315);
   private disposed = false;
   private needsPose = true;
+  /** Render on demand: the loop draws only when something changed (saves laptops' batteries). */
+  private dirty = true;
   private bodyHeight = 1.7;
 
   constructor(container: HTMLElement, opts: ViewerOptions = {}) {
@@ -96,8 +98,9 @@ export class Viewer {
     this.lighting = new Lighting(this.scene, { shadows: opts.shadows ?? true });
     this.rig = new CameraRig(renderer.domElement, { follow: opts.follow ?? true });
 
-    this.player.on('motion', () => { this.needsPose = true; });
-    this.player.on('frame', () => { this.needsPose = true; });
+    const changed = () => { this.needsPose = true; this.dirty = true; };
+    for (const t of ['motion', 'frame', 'append', 'play', 'pause'] as const) this.player.on(t, changed);
+    this.rig.controls.addEventListener('change', () => { this.dirty = true; });
 
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
@@ -121,6 +124,7 @@ export class Viewer {
     this.poseBody();
     this.rootThree(this.root);
     this.rig.frame(this.root.x, this.root.z, this.bodyHeight);
+    this.dirty = true;
   }
 
   get body(): Body | null { return this.skinned ? this.skinned.body : null; }
@@ -152,7 +156,7 @@ export class Viewer {
   }
 
   /** Remove the motion; the body returns to its standing rest pose. */
-  clearMotion(): void { this.player.clear(); this.poseBody(); }
+  clearMotion(): void { this.player.clear(); this.poseBody(); this.dirty = true; }
 
   // ---- playback --------------------------------------------------------------------------------
 
@@ -181,10 +185,10 @@ export class Viewer {
   // ---- camera ----------------------------------------------------------------------------------
 
   /** Reframe the camera on the body (three-quarter front view). */
-  resetCamera(): void { this.rootThree(this.root); this.rig.frame(this.root.x, this.root.z, this.bodyHeight); }
+  resetCamera(): void { this.rootThree(this.root); this.rig.frame(this.root.x, this.root.z, this.bodyHeight); this.dirty = true; }
   /** Named views for screenshots and teaching: 'front', 'side', 'three-quarter'. */
   view(dir: 'front' | 'side' | 'three-quarter'): void {
-    this.rootThree(this.root); this.rig.snap(this.root); this.rig.view(dir, this.bodyHeight);
+    this.rootThree(this.root); this.rig.snap(this.root); this.rig.view(dir, this.bodyHeight); this.dirty = true;
   }
 
   /** Screen rectangle (CSS px, canvas-relative) around the body's joints, padded; null without body. */
@@ -204,8 +208,15 @@ export class Viewer {
     return { x: x0 - px, y: y0 - py, width: x1 - x0 + 2 * px, height: y1 - y0 + 2 * py };
   }
 
-  /** Render one frame now (the loop renders continuously; tests use this to be sure). */
-  render(): void { this.poseBody(); this.scene.updateMatrixWorld(); this.renderer.render(this.scene, this.rig.camera); }
+  /** Render one frame now. */
+  render(): void { this.poseBody(); this.renderer.render(this.scene, this.rig.camera); this.dirty = false; }
+
+  /** Ask for a redraw on the next display frame (after changing the scene from outside). */
+  requestRender(): void { this.dirty = true; }
+
+  /** Show or hide the body (tests compare the two; teachers may want the floor alone). */
+  get bodyVisible(): boolean { return this.skinned?.mesh.visible ?? false; }
+  set bodyVisible(v: boolean) { if (this.skinned) { this.skinned.mesh.visible = v; this.dirty = true; } }
 
   dispose(): void {
     if (this.disposed) return;
@@ -229,14 +240,18 @@ export class Viewer {
     // Clamp: the first rAF timestamp may precede the timer start; a hidden tab returns a long gap.
     const dt = Math.max(0, Math.min(this.timer.getDelta(), 0.1));
     this.player.advance(dt);
-    if (this.interpolate && this.player.playing) this.needsPose = true;
+    const moving = this.player.playing && !this.player.atEnd;
+    if (this.interpolate && moving) this.needsPose = true;
+    if (moving) this.dirty = true;
     this.poseBody();
     if (this.skinned) {
       this.rootThree(this.root);
       this.ground.follow(this.skinned.bones[0].position.x, this.skinned.bones[0].position.y);
       this.lighting.follow(this.root);
-      this.rig.update(this.root, dt);
-    } else this.rig.update(null, dt);
+      if (this.rig.update(this.root, dt)) this.dirty = true;
+    } else if (this.rig.update(null, dt)) this.dirty = true;
+    if (!this.dirty) return;
+    this.dirty = false;
     this.renderer.render(this.scene, this.rig.camera);
   }
 
@@ -263,6 +278,7 @@ export class Viewer {
     const w = Math.max(1, this.container.clientWidth), h = Math.max(1, this.container.clientHeight);
     this.renderer.setSize(w, h, true);
     this.rig.setAspect(w / h);
+    this.dirty = true;
   }
 
   private assertAlive(what: string): void {
