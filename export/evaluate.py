@@ -257,12 +257,20 @@ def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print)
             log(f"evaluate: time budget: action+transition stop after {r + 1} repetitions")
             break
     reps_done = r + 1
+    samples = {"action_generated": int(len(gen_idx)), "action_ref_train": int(len(ref_tr)),
+               "action_ref_test": int(len(ref_te)), "transition_generated": int(len(t_gen)),
+               "transition_ref_train": int(len(ref_t_tr)), "transition_ref_test": int(len(ref_t_te)),
+               "long_term_sequences": settings.long_sequences}
+    fdim = recognizer.config.feature_dim
+    notes = [f"Each FID uses {v} {k.replace('_', ' ')} samples of {fdim}-d features: fewer than {fdim + 1} "
+             "samples make the covariance singular, so that FID is unreliable."
+             for k, v in samples.items() if v <= fdim]
     results = {k: metrics.mean_interval(v) for k, v in per_rep.items()}
     results.update(_long_term(data, rec, models, settings, rng, gen, real, log))
     long_reps = results.pop("_long_reps", 0)
     results["meta"] = {"settings": asdict(settings),
                        "reps_done": {"action_transition": reps_done, "long_term": long_reps},
-                       "labels": list(data.labels), "methods": methods,
+                       "labels": list(data.labels), "methods": methods, "samples": samples, "notes": notes,
                        "windows": {"train": len(train_w), "test": len(test_w)}, "fps": fps,
                        "seconds": time.time() - t0, "source": data.source,
                        "jerk_curves": {k: [None if np.isnan(x) else float(x) for x in v] for k, v in curves.items()},
