@@ -5,8 +5,7 @@
     python -m export.bundle --dev export/.cache/devbundle     # untrained pair for wiring the page
 
 Corpus statistics (default lengths per label, (prev, next) pairs with counts, the neutral pose) come
-from the TRAINING windows only (export/corpus_stats.py computes them); sha256 and byte sizes are
-computed from the files written.
+from the TRAINING split only (bundle_stats); sha256 and byte sizes are computed from the files written.
 """
 
 from __future__ import annotations
@@ -144,6 +143,57 @@ def standing_frame(pelvis_height: float) -> list[float]:
     return f.tolist()
 
 
+MAX_DEFAULT_ACTION = 80   # frames: leaves >= 30 frames of S_p beside the transition in the window
+
+
+def bundle_stats(corpus_path: str) -> BundleStats:
+    """Manifest statistics from the corpus TRAINING split (docs/corpus_format.md).
+
+    default_lengths[label]: transition = mean len_t of the training windows whose S_c has that label
+    (all windows' mean when none), action = mean len_c of those windows, or else the mean length of the
+    label's training segments; rounded, action clipped to [10, MAX_DEFAULT_ACTION].
+    pairs_seen: (label_p, label_c) counts over the training windows (mirrored copies included).
+    neutral_pose: the medoid of the middle frames of the training `stand` segments (not mirrored),
+    face-front canonicalized about itself with its height kept."""
+    import torch
+
+    from .corpus_data import load_corpus
+    from .train import canonical_segments
+    c = load_corpus(corpus_path)
+    wins = [c.windows[i] for i in c.window_indices("train")]
+    if not wins:
+        raise ValueError(f"bundle.bundle_stats: {corpus_path} has no training windows")
+    all_t = float(np.mean([w["len_t"] for w in wins]))
+    lengths = {}
+    for lab in c.labels:
+        mine = [w for w in wins if w["label_c"] == lab]
+        trans = float(np.mean([w["len_t"] for w in mine])) if mine else all_t
+        if mine:
+            act = float(np.mean([w["len_c"] for w in mine]))
+        else:
+            segs = [c.segments[i]["length"] for i in c.segment_indices("train", label=lab)]
+            act = float(np.mean(segs)) if segs else float(np.mean([w["len_c"] for w in wins]))
+        lengths[lab] = {"transition": int(round(trans)), "action": int(np.clip(round(act), 10, MAX_DEFAULT_ACTION))}
+    pairs = [{"prev": p, "next": n, "count": int(k)} for (p, n), k in c.pairs("train").items()]
+    stand = c.segment_indices("train", mirrored=False, label="stand")
+    if not stand:
+        raise ValueError(f"bundle.bundle_stats: {corpus_path} has no training 'stand' segment")
+    mids = []
+    for i in stand:
+        seg = c.segment(i)
+        mids.append(seg.motion[len(seg.motion) // 2])
+    mids = torch.from_numpy(np.stack(mids))  # (S, 315)
+    canon = canonical_segments(mids[:, None, :], torch.ones(len(mids), dtype=torch.long))[:, 0]  # (S, 315)
+    d = torch.cdist(canon[:, 6:312], canon[:, 6:312]).sum(1)
+    neutral = canon[int(torch.argmin(d))]
+    n_train = len(wins)
+    n_segs = len(c.segment_indices("train"))
+    trained_on = (f"Bandai-Namco-Research-Motiondataset 1 and 2 (CC BY-NC 4.0), retargeted to the CC0 "
+                  f"MakeHuman body at 20 fps: {n_train} training windows [S_p, T, S_c] (MACVAE) and "
+                  f"{n_segs} single-action segments (ACTOR), mirrored copies included")
+    return BundleStats(list(c.labels), list(c.styles), lengths, pairs, neutral.double().tolist(), trained_on)
+
+
 def write_dev_bundle(out_dir: str, body_path: str) -> dict:
     """An UNTRAINED model pair with the dataset's label and style names, to wire the page."""
     import torch
@@ -217,7 +267,6 @@ def main(argv=None) -> None:
         return
     if not (args.macvae and args.actor):
         ap.error("--macvae and --actor checkpoints are required (or --dev DIR)")
-    from .corpus_stats import bundle_stats
     stats = bundle_stats(args.corpus)
     m = write_bundle(args.out, args.macvae, args.actor, stats, args.body, args.fixtures, args.id)
     print(f"wrote {os.path.join(args.out, 'manifest.json')} with {len(m['labels'])} labels, "

@@ -4,9 +4,10 @@
     nice python -m export.train --kind macvae --name macvae_zero_canon --canon zero --minutes 11
     nice python -m export.train --kind actor --name actor --minutes 11
     python -m export.train ... --resume          # continue runs/<name>/ckpt.pt up to --minutes total
+--minutes is CPU time of the (single-threaded) process, so runs sharing a busy machine get equal compute.
 
-Data: train split only (mirrored copies included); validation = up to --val-windows windows of the val
-split (not mirrored), reconstructed with the posterior mean (eps = 0), logged with wall-clock time.
+Data: train split only (mirrored copies included); validation = up to --val-windows examples of the val
+split (mirrored copies included: 58 windows only), reconstructed with the posterior mean (eps = 0).
 MACVAE windows are canonicalized whole with anchor = last frame of S_p (face-front or zero, as the
 config's canon); ACTOR segments with anchor = their first frame (face-front), height kept.
 Writes runs/<name>/: ckpt.pt (config inside), log.txt (progress), curve.jsonl (val loss vs time).
@@ -120,15 +121,42 @@ def synthetic(kind: str, n: int, n_labels: int, seed: int = 0, window: int = 120
                 torch.zeros(n, dtype=torch.long))
 
 
-def corpus_data(corpus, kind: str, split: str, canon: str, labels: list[str], styles: list[str],
-                mirrored: bool | None) -> Data:
-    """Training examples of one split from an export.corpus_data corpus (docs/corpus_format.md)."""
-    from . import corpus_data as cd
-    return cd_to_data(cd, corpus, kind, split, canon, labels, styles, mirrored)
+ACTOR_MIN_LEN = 20  # frames: shorter single-action segments are not used for ACTOR
 
 
-def cd_to_data(cd, corpus, kind, split, canon, labels, styles, mirrored) -> Data:
-    raise NotImplementedError("train.corpus_data: corpus adapter pending docs/corpus_format.md")
+def _stack(motions: list[np.ndarray], window: int) -> Tensor:
+    out = np.zeros((len(motions), window, 315), dtype=np.float32)
+    for i, m in enumerate(motions):
+        out[i, :len(m)] = m
+    return torch.from_numpy(out)
+
+
+def corpus_data(corpus, kind: str, split: str, canon: str = "face_front", mirrored: bool | None = None,
+                window: int = 120) -> Data:
+    """Canonical examples of one split of an export.corpus_data Corpus (docs/corpus_format.md).
+
+    macvae: every [S_p, T, S_c] window. actor: every single-action segment of >= ACTOR_MIN_LEN frames,
+    cropped to the window at its centre, plus start and end crops of segments longer than 1.5 windows."""
+    if kind == "macvae":
+        ws = [corpus.window(i) for i in corpus.window_indices(split, mirrored)]
+        if not ws:
+            raise ValueError(f"train.corpus_data: no {split} windows (mirrored={mirrored})")
+        lp, lt, lc = (torch.tensor([getattr(w, k) for w in ws]) for k in ("len_p", "len_t", "len_c"))
+        frames = canonical_windows(_stack([w.motion for w in ws], window), lp, lp + lt + lc, canon)
+        return Data(frames, lp, lt, lc, torch.tensor([w.label_p for w in ws]),
+                    torch.tensor([w.label_c for w in ws]), torch.tensor([w.style for w in ws]))
+    if kind != "actor":
+        raise ValueError(f"train.corpus_data: kind must be 'macvae' or 'actor', got {kind!r}")
+    samples = []
+    for i in corpus.segment_indices(split, mirrored, min_len=ACTOR_MIN_LEN):
+        crops = ["center"] + (["start", "end"] if corpus.segments[i]["length"] > 1.5 * window else [])
+        samples += [corpus.segment(i, window, crop) for crop in crops]
+    if not samples:
+        raise ValueError(f"train.corpus_data: no {split} segments (mirrored={mirrored})")
+    length = torch.tensor([len(s.motion) for s in samples])
+    zeros = torch.zeros(len(samples), dtype=torch.long)
+    return Data(canonical_segments(_stack([s.motion for s in samples], window), length), zeros, zeros, length,
+                zeros, torch.tensor([s.label for s in samples]), torch.tensor([s.style for s in samples]))
 
 
 # ------------------------------------------------------------------------------------------------
@@ -184,7 +212,9 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
           minutes: float, batch_size: int = 32, lr: float = 1e-4, seed: int = 0, resume: bool = False,
           log_every_s: float = 20.0, val_every_s: float = 60.0, ckpt_every_s: float = 60.0,
           max_steps: int | None = None, extra_info: dict | None = None) -> dict:
-    """The training loop. The budget counts training wall-clock time over all resumes."""
+    """The training loop. The budget is CPU time of this process (time.process_time, one thread),
+    summed over all resumes: on a shared machine wall-clock would hand runs unequal compute.
+    Validation time is not counted. Logs give both CPU seconds (elapsed_s) and wall seconds."""
     os.makedirs(run_dir, exist_ok=True)
     ckpt = os.path.join(run_dir, "ckpt.pt")
     torch.manual_seed(seed)
@@ -220,7 +250,7 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
                                       "lr": lr, "batch_size": batch_size, "seed": seed})
 
     budget = minutes * 60.0
-    t0, base = time.time(), elapsed
+    t0, base, wall0 = time.process_time(), elapsed, time.time()
     last_log = last_val = last_ckpt = elapsed
     log_steps, log_t, acc = 0, elapsed, {}
     order, pos = torch.randperm(len(train_data), generator=gen), 0
@@ -245,17 +275,17 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
         for k, v in terms.items():
             acc[k] = acc.get(k, 0.0) + v.item()
         acc["total"] = acc.get("total", 0.0) + loss.item()
-        elapsed = base + time.time() - t0
+        elapsed = base + time.process_time() - t0
         if elapsed - last_log >= log_every_s:
-            _log(run_dir, {"step": step, "elapsed_s": round(elapsed, 1),
-                           "steps_per_s": round(log_steps / max(elapsed - log_t, 1e-9), 3),
+            _log(run_dir, {"step": step, "elapsed_s": round(elapsed, 1), "wall_s": round(time.time() - wall0, 1),
+                           "steps_per_cpu_s": round(log_steps / max(elapsed - log_t, 1e-9), 3),
                            **{k: round(v / log_steps, 6) for k, v in acc.items()}})
             last_log, log_steps, log_t, acc = elapsed, 0, elapsed, {}
         if elapsed - last_val >= val_every_s:
-            t_val = time.time()
+            t_val = time.process_time()
             v = validate(model, val_data, body, 64)
-            base -= time.time() - t_val  # validation time does not count against the budget
-            _log(run_dir, {"elapsed_s": round(elapsed, 1), "step": step,
+            base -= time.process_time() - t_val  # validation time does not count against the budget
+            _log(run_dir, {"elapsed_s": round(elapsed, 1), "wall_s": round(time.time() - wall0, 1), "step": step,
                            **{f"val_{k}": round(x, 6) for k, x in v.items()}}, "curve.jsonl")
             last_val = elapsed
         if elapsed - last_ckpt >= ckpt_every_s:
@@ -266,6 +296,7 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
          "curve.jsonl")
     save()
     _log(run_dir, {"event": "done", "step": step, "elapsed_s": round(elapsed, 1),
+                   "wall_s_this_session": round(time.time() - wall0, 1),
                    **{f"val_{k}": round(x, 6) for k, x in v.items()}})
     return {"step": step, "elapsed_s": elapsed, "val": v}
 
@@ -290,7 +321,8 @@ def main(argv=None) -> None:
     ap.add_argument("--kind", choices=["macvae", "actor"], required=True)
     ap.add_argument("--name", required=True, help="run folder runs/<name>")
     ap.add_argument("--runs", default="runs")
-    ap.add_argument("--minutes", type=float, required=True, help="training wall-clock budget (all resumes)")
+    ap.add_argument("--minutes", type=float, required=True,
+                    help="training budget in CPU minutes of this process (all resumes; validation excluded)")
     ap.add_argument("--resume", action="store_true")
     ap.add_argument("--preset", choices=sorted(PRESETS), default="small")
     ap.add_argument("--d-model", type=int)
@@ -302,11 +334,11 @@ def main(argv=None) -> None:
     ap.add_argument("--canon", choices=["face_front", "zero"], default="face_front")
     ap.add_argument("--prevnet-frames", default="4", help="4 or 'all'")
     ap.add_argument("--shared-latent", action="store_true")
-    ap.add_argument("--batch-size", type=int, default=32)
+    ap.add_argument("--batch-size", type=int, default=16)
     ap.add_argument("--lr", type=float, default=1e-4)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=1)
-    ap.add_argument("--vertices", type=int, default=256, help="body vertices in the vertex losses")
+    ap.add_argument("--vertices", type=int, default=128, help="body vertices in the vertex losses")
     ap.add_argument("--val-windows", type=int, default=256)
     ap.add_argument("--val-every", type=float, default=60.0, help="seconds")
     ap.add_argument("--corpus", default="export/.cache/corpus")
@@ -322,12 +354,12 @@ def main(argv=None) -> None:
         va = synthetic(args.kind, min(args.val_windows, 64), len(labels), seed=2)
         source = f"synthetic ({args.synthetic})"
     else:
-        from . import corpus_data as cd
-        corpus = cd.load_corpus(args.corpus)
-        labels, styles = corpus_labels(corpus), corpus_styles(corpus)
+        from .corpus_data import load_corpus
+        corpus = load_corpus(args.corpus)
+        labels, styles = list(corpus.labels), list(corpus.styles)
         canon = "face_front" if args.kind == "actor" else args.canon
-        tr = cd_to_data(cd, corpus, args.kind, "train", canon, labels, styles, None)
-        va = cd_to_data(cd, corpus, args.kind, "val", canon, labels, styles, False)
+        tr = corpus_data(corpus, args.kind, "train", canon, mirrored=None)
+        va = corpus_data(corpus, args.kind, "val", canon, mirrored=None)
         if len(va) > args.val_windows:
             va = va.take(torch.randperm(len(va), generator=torch.Generator().manual_seed(0))[:args.val_windows])
         source = args.corpus
@@ -336,14 +368,6 @@ def main(argv=None) -> None:
     train(cfg, tr, va, body, run_dir, args.minutes, args.batch_size, args.lr, args.seed, args.resume,
           val_every_s=args.val_every, extra_info={"data": source, "vertices": args.vertices,
                                                    "threads": args.threads})
-
-
-def corpus_labels(corpus) -> list[str]:
-    raise NotImplementedError("train: corpus adapter pending docs/corpus_format.md")
-
-
-def corpus_styles(corpus) -> list[str]:
-    raise NotImplementedError("train: corpus adapter pending docs/corpus_format.md")
 
 
 if __name__ == "__main__":

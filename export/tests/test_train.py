@@ -76,7 +76,7 @@ def test_macvae_short_run_lowers_val_loss_and_resumes(tmp_path):
     res2 = _run(tmp_path, "macvae", 15, resume=True)
     assert res2["step"] == 15 and res2["elapsed_s"] >= res["elapsed_s"]
     log = (tmp_path / "macvae" / "log.txt").read_text()
-    assert '"event": "resume", "step": 12' in log and "steps_per_s" in log
+    assert '"event": "resume", "step": 12' in log and "steps_per_cpu_s" in log
 
 
 def test_actor_short_run_lowers_val_loss(tmp_path):
