@@ -93,6 +93,7 @@ export class Viewer {
     this.world.name = 'world (Z up)';
     this.world.rotation.x = -Math.PI / 2;
     this.scene.add(this.world);
+    this.world.updateMatrixWorld();
     this.ground = new Ground();
     this.world.add(this.ground.mesh);
     this.lighting = new Lighting(this.scene, { shadows: opts.shadows ?? true });
@@ -130,8 +131,11 @@ export class Viewer {
   get body(): Body | null { return this.skinned ? this.skinned.body : null; }
   get skinnedBody(): SkinnedBody | null { return this.skinned; }
 
-  /** Play `motion` (fps must match the viewer's, 20): replaces the current one. */
-  setMotion(motion: Motion, opts: { autoplay?: boolean; startFrame?: number } = {}): void {
+  /**
+   * Play `motion` (fps must match the viewer's, 20): replaces the current one. The camera jumps to the
+   * body unless `keepCamera` (e.g. when an edited sequence replaces the one being watched).
+   */
+  setMotion(motion: Motion, opts: { autoplay?: boolean; startFrame?: number; keepCamera?: boolean } = {}): void {
     this.assertAlive('setMotion');
     if (!motion || !(motion.frames instanceof Float32Array)) throw new TypeError('Viewer.setMotion: motion.frames must be a Float32Array');
     if (motion.fps !== this.player.fps) {
@@ -144,7 +148,7 @@ export class Viewer {
     this.player.setFrames(motion.frames, opts.startFrame ?? 0);
     if (opts.autoplay ?? this.autoplay) this.player.play(); else this.player.pause();
     this.poseBody();
-    if (this.skinned) { this.rootThree(this.root); this.rig.snap(this.root); }
+    if (this.skinned && !opts.keepCamera) { this.rootThree(this.root); this.rig.snap(this.root); }
   }
 
   /** Append frames (multiple of 315 floats) to the playing motion without restarting playback. */
@@ -237,8 +241,9 @@ export class Viewer {
 
   private tick(t: number): void {
     this.timer.update(t);
-    // Clamp: the first rAF timestamp may precede the timer start; a hidden tab returns a long gap.
-    const dt = Math.max(0, Math.min(this.timer.getDelta(), 0.1));
+    // The first rAF timestamp may precede the timer start (negative). The Timer resets itself when the
+    // tab is hidden; the 0.5 s cap only guards against a stalled tab. Slow displays keep real time.
+    const dt = Math.max(0, Math.min(this.timer.getDelta(), 0.5));
     this.player.advance(dt);
     const moving = this.player.playing && !this.player.atEnd;
     if (this.interpolate && moving) this.needsPose = true;
@@ -270,8 +275,8 @@ export class Viewer {
   /** Body root (pelvis) in three.js coordinates. */
   private rootThree(out: Vector3): Vector3 {
     if (!this.skinned) return out.set(0, 0, 0);
-    const b = this.skinned.bones[0].position;
-    return out.set(b.x, b.z, -b.y); // the world group's -90 deg X rotation: (x, y, z) -> (x, z, -y)
+    // Through the world group's matrix: the Z-up -> Y-up turn stays written in one place.
+    return out.copy(this.skinned.bones[0].position).applyMatrix4(this.world.matrixWorld);
   }
 
   private resize(): void {

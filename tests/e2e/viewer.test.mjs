@@ -116,6 +116,12 @@ describe('viewer page', { timeout: 240_000 }, () => {
     assert.equal(r.numFrames, 2 * n);
     assert.equal(r.after, r.before, 'appendFrames moved the clock');
     assert.ok(r.later > r.after && r.playing, 'playback did not continue after appendFrames');
+
+    // The file button plays a picked file, replacing the grown motion.
+    await page.locator('#motion-file').setInputFiles(FIXTURE);
+    await page.waitForFunction((m) => window.__multiact.numFrames() !== m, 2 * n, { timeout: 10_000 });
+    assert.equal(await page.evaluate(() => window.__multiact.numFrames()), n);
+    assert.match((await page.evaluate(() => window.__multiact.status())).text, /amass_walk_30fps\.npz/);
     assert.deepEqual(errors, []);
   });
 });
