@@ -86,6 +86,7 @@ export class PlayerControls {
     const max = String(Math.max(0, n - 1));
     if (this.scrub.max !== max) this.scrub.max = max;
     this.scrub.value = String(v.frame);
+    this.scrub.setAttribute('aria-valuetext', n === 0 ? 'no motion' : `frame ${v.frame + 1} of ${n}, ${v.time.toFixed(1)} seconds`);
     this.readout.textContent = n === 0
       ? 'rest pose'
       : `frame ${v.frame + 1} / ${n}  \u00b7  ${v.time.toFixed(2)} / ${v.duration.toFixed(2)} s`;

@@ -63,6 +63,9 @@ export async function startServer(dir) {
   const child = spawn(process.execPath, [VITE, 'preview', '--bypass-lock', '--outDir', outDir, '--host', '127.0.0.1', '--port', String(port), '--strictPort'], {
     cwd: ROOT, stdio: ['ignore', 'pipe', 'pipe'],
   });
+  // If this test process dies without stop(), take the server down with it.
+  const reap = () => { if (child.exitCode === null) child.kill('SIGKILL'); };
+  process.once('exit', reap);
   let log = '';
   child.stdout.on('data', (d) => { log += d; });
   child.stderr.on('data', (d) => { log += d; });
@@ -78,6 +81,7 @@ export async function startServer(dir) {
     url,
     log: () => log,
     stop: () => new Promise((resolve) => {
+      process.off('exit', reap);
       if (child.exitCode !== null) return resolve();
       child.once('exit', () => resolve());
       child.kill('SIGTERM');
