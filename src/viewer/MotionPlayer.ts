@@ -133,7 +133,11 @@ export class MotionPlayer {
     this.emit('pause');
   }
 
-  toggle(): void { if (this.isPlaying) this.pause(); else this.play(); }
+  /** Play/pause; at the end of a motion (loop off) it restarts from frame 0, as its ▶ button shows. */
+  toggle(): void {
+    if (this.atEnd) { this.seek(0); this.play(); this.endedSent = false; return; }
+    if (this.isPlaying) this.pause(); else this.play();
+  }
 
   /** Jump to a frame (clamped to the motion). Fractional values are allowed. */
   seek(frame: number): void {

@@ -63,6 +63,18 @@ describe('MotionPlayer', () => {
     expect(p.frames[14 * FRAME_DIM + 312]).toBeCloseTo(0.4, 6);
   });
 
+  it('toggle at the end (loop off) restarts instead of pausing', () => {
+    const p = new MotionPlayer({ loop: false });
+    p.setFrames(frames(10));
+    p.play(); p.advance(2);
+    expect(p.atEnd).toBe(true);
+    p.toggle();
+    expect(p.playing).toBe(true);
+    expect(p.frame).toBe(0);
+    p.toggle();
+    expect(p.playing).toBe(false);
+  });
+
   it('append keeps the clock and grows the buffer geometrically', () => {
     const p = new MotionPlayer();
     p.setFrames(frames(4));
