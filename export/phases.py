@@ -1,15 +1,19 @@
-"""Rest phases at the start and end of a clip, found from the motion itself, labelled `stand`.
+"""Rest phases of a gesture sequence, found from the motion itself, labelled `stand`.
 
-Rule (measured on our retargeted body at 20 fps, world metres):
+Rule (measured on our retargeted body at 20 fps, world metres), on one continuous sequence (a clip, or
+clips joined at seamless junctions):
 - speed_t = the largest, over the 22 body joints (0..21), of the joint's world speed
   |p_{t+1} - p_{t-1}| fps / 2, then a centred moving average over SMOOTH frames. The largest (not the
   mean) so a one-handed wave counts as motion.
-- A clip starts at rest if its first frames have speed below REST_SPEED; the rest phase runs until the
-  first frame at or above it. Likewise backwards from the end.
-- A rest phase counts only if it lasts at least MIN_REST frames and leaves an action of at least
-  MIN_ACTION frames; otherwise the clip has no rest phase on that side.
-- Only clips whose content is a gesture done standing (not locomotion) may have rest phases: a walk
-  that slows at the edge of the capture volume is not `stand`.
+- A frame is at rest when speed_t < REST_SPEED, both wrists hang low (wrist z below pelvis z +
+  HANDS_DOWN) and the trunk is upright (pelvis -> neck within UPRIGHT_DEG of vertical): a hand held up
+  at the top of a raise, or a held bow, is slow but is not standing at rest.
+- Rest phases are the runs of rest frames at least MIN_REST long, anywhere in the sequence (in dataset 2
+  the clips are cut mid-motion, so the rests between repetitions lie inside the clips). The frames
+  between rest phases carry the content label; an action run shorter than MIN_ACTION between two rests
+  (a fidget) joins the rest around it.
+- Only gestures done standing (not locomotion) may have rest phases: a walk that slows at the edge of
+  the capture volume is not `stand`. A sequence with no action run keeps its content label.
 """
 
 from __future__ import annotations
@@ -21,6 +25,9 @@ import numpy as np
 REST_SPEED = 0.25  # m/s, fastest joint
 SMOOTH = 5  # frames
 MIN_REST = 10  # frames (0.5 s at 20 fps)
+HANDS_DOWN = 0.15  # m: wrists below pelvis height + this
+UPRIGHT_DEG = 25.0  # trunk tilt from vertical
+PELVIS, NECK, LEFT_WRIST, RIGHT_WRIST = 0, 12, 20, 21
 MIN_ACTION = 10  # frames
 STAND = "stand"
 LOCOMOTION = frozenset({"walk", "run", "dash", "walk-back", "walk-left", "walk-right",
@@ -56,55 +63,53 @@ def joint_speed(positions: np.ndarray, fps: float, smooth: int = SMOOTH) -> np.n
     return v
 
 
-def rest_lengths(speed: np.ndarray, threshold: float = REST_SPEED, min_rest: int = MIN_REST,
-                 min_action: int = MIN_ACTION) -> tuple[int, int]:
-    """Frames of rest at the start and at the end of a clip (0 where none)."""
-    f = len(speed)
-    moving = np.flatnonzero(speed >= threshold)
-    if len(moving) == 0:
-        return 0, 0  # never moves: no action to bound
-    head = int(moving[0])
-    tail = int(f - 1 - moving[-1])
-    if head < min_rest:
-        head = 0
-    if tail < min_rest:
-        tail = 0
-    if f - head - tail < min_action:
-        return 0, 0
-    return head, tail
+def hands_down(positions: np.ndarray) -> np.ndarray:
+    """(F, J>=22, 3) world positions -> (F,) both wrists below pelvis height + HANDS_DOWN."""
+    top = positions[:, PELVIS, 2] + HANDS_DOWN
+    return (positions[:, LEFT_WRIST, 2] < top) & (positions[:, RIGHT_WRIST, 2] < top)
 
 
-def label_segments(num_frames: int, label: str, head: int, tail: int) -> list[Segment]:
-    """[stand][label][stand] segments of a clip given its rest lengths."""
-    if num_frames <= 0:
-        raise ValueError(f"phases: clip has {num_frames} frames")
-    if head < 0 or tail < 0 or head + tail >= num_frames:
-        raise ValueError(f"phases: bad rest lengths head={head} tail={tail} for {num_frames} frames")
-    out = []
-    if head:
-        out.append(Segment(0, head, STAND))
-    out.append(Segment(head, num_frames - tail, label))
-    if tail:
-        out.append(Segment(num_frames - tail, num_frames, STAND))
-    return out
+def upright(positions: np.ndarray) -> np.ndarray:
+    """(F, J>=22, 3) -> (F,) trunk (pelvis -> neck) within UPRIGHT_DEG of world up."""
+    d = positions[:, NECK] - positions[:, PELVIS]
+    cos = d[:, 2] / np.maximum(np.linalg.norm(d, axis=-1), 1e-9)
+    return cos > np.cos(np.deg2rad(UPRIGHT_DEG))
 
 
-def clip_segments(positions: np.ndarray, fps: float, label: str) -> list[Segment]:
-    """Segments of one clip: rest phases as `stand` around the content label (none for locomotion)."""
+def rest_mask(positions: np.ndarray, fps: float) -> np.ndarray:
+    """(F, J>=22, 3) world positions -> (F,) frames at rest (slow, hands down, upright)."""
+    return (joint_speed(positions[:, :22], fps) < REST_SPEED) & hands_down(positions) & upright(positions)
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """[start, end) runs of True."""
+    d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist()))
+
+
+def segments_from_rest(rest: np.ndarray, label: str, min_rest: int = MIN_REST,
+                       min_action: int = MIN_ACTION) -> list[Segment]:
+    """Segments of a sequence from its per-frame rest mask (F,)."""
+    f = len(rest)
+    if f <= 0:
+        raise ValueError("phases: empty sequence")
+    rest = rest.copy()
+    for a, b in _runs(rest):
+        if b - a < min_rest:
+            rest[a:b] = False
+    for a, b in _runs(~rest):
+        if b - a < min_action and a > 0 and b < f:
+            rest[a:b] = True  # a fidget between two rests
+    if rest.all() or not (~rest).any():
+        return [Segment(0, f, label)]
+    out = [Segment(a, b, STAND) for a, b in _runs(rest)] + [Segment(a, b, label) for a, b in _runs(~rest)]
+    return sorted(out, key=lambda s: s.start)
+
+
+def sequence_segments(positions: np.ndarray, fps: float, label: str) -> list[Segment]:
+    """Segments of one continuous sequence: rest phases as `stand`, the rest the content label."""
+    if positions.ndim != 3 or positions.shape[1] < 22:
+        raise ValueError(f"phases: positions must be (F, >=22, 3), got {positions.shape}")
     if label in LOCOMOTION:
         return [Segment(0, positions.shape[0], label)]
-    head, tail = rest_lengths(joint_speed(positions, fps))
-    return label_segments(positions.shape[0], label, head, tail)
-
-
-def merge_segments(segments: list[Segment]) -> list[Segment]:
-    """Join touching segments with the same label (e.g. the stand at a junction of two clips)."""
-    out: list[Segment] = []
-    for s in segments:
-        if out and out[-1].label == s.label and out[-1].end == s.start:
-            out[-1] = Segment(out[-1].start, s.end, s.label)
-        else:
-            if out and s.start != out[-1].end:
-                raise ValueError(f"phases: segments not contiguous at {out[-1].end} / {s.start}")
-            out.append(s)
-    return out
+    return segments_from_rest(rest_mask(positions, fps), label)

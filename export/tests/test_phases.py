@@ -2,56 +2,67 @@ import numpy as np
 import pytest
 
 from export import phases
-from export.phases import Segment, clip_segments, joint_speed, label_segments, merge_segments, rest_lengths
+from export.phases import STAND, joint_speed, rest_mask, segments_from_rest, sequence_segments
 
 
-def _motion(rest_a=20, move=40, rest_b=15, amp=0.3, fps=20.0):
-    """(F, 22, 3): still, then one joint swings (a hand wave), then still again."""
-    f = rest_a + move + rest_b
+def _standing(f):
+    """(F, 22, 3): an upright body at rest, wrists hanging at hip height."""
     p = np.zeros((f, 22, 3))
-    p[:, :, 2] = np.linspace(0, 1, 22)
-    t = np.arange(move) / fps
-    p[rest_a:rest_a + move, 20, 0] = amp * np.sin(2 * np.pi * 1.5 * t)
+    p[:, :, 2] = 1.0
+    p[:, phases.NECK, 2] = 1.5
+    p[:, phases.LEFT_WRIST] = [0.2, 0.0, 0.9]
+    p[:, phases.RIGHT_WRIST] = [-0.2, 0.0, 0.9]
+    return p
+
+
+def _raise(p, a, b, fps=20.0):
+    """Left wrist goes up to head height and back down over frames [a, b)."""
+    t = np.sin(np.pi * np.arange(b - a) / (b - a)) ** 2
+    p[a:b, phases.LEFT_WRIST, 2] = 0.9 + 0.8 * t
     return p
 
 
 def test_speed_is_the_fastest_joint():
-    p = _motion()
+    p = _raise(_standing(60), 20, 40)
     v = joint_speed(p, 20.0, smooth=1)
-    # only joint 20 moves: peak speed amp * 2 pi * 1.5 ~ 2.8 m/s, far above the mean over 22 joints
-    assert v.max() > 2.0
-    assert v[:15].max() == 0.0
+    assert v.max() > 1.0  # one wrist, ~1.6 m/s at its fastest; the mean over 22 joints is ~0.07
+    assert v[:18].max() == 0.0
 
 
-def test_rest_phases_found_at_both_ends():
-    p = _motion(rest_a=20, move=40, rest_b=15)
-    head, tail = rest_lengths(joint_speed(p, 20.0))
-    # the smoothing widens the moving part by at most SMOOTH // 2 frames each side
-    assert 20 - phases.SMOOTH // 2 - 1 <= head <= 20
-    assert 15 - phases.SMOOTH // 2 - 1 <= tail <= 15
-    segs = clip_segments(p, 20.0, "wave-left-hand")
-    assert [s.label for s in segs] == ["stand", "wave-left-hand", "stand"]
-    assert segs[0].end == head and segs[-1].start == len(p) - tail
+def test_rest_phases_anywhere_in_a_sequence():
+    p = _raise(_raise(_standing(120), 20, 45), 70, 95)
+    segs = sequence_segments(p, 20.0, "raise-up-left-hand")
+    assert [s.label for s in segs] == [STAND, "raise-up-left-hand", STAND, "raise-up-left-hand", STAND]
+    assert segs[0].start == 0 and segs[-1].end == 120
+    for s, (a, b) in zip(segs[1::2], [(20, 45), (70, 95)]):
+        # the motion is inside the labelled action (smoothing widens it by a couple of frames)
+        assert s.start <= a + 1 and s.end >= b - 1 and s.length <= (b - a) + 2 * phases.SMOOTH
+    assert all(x.end == y.start for x, y in zip(segs, segs[1:]))
 
 
-def test_short_rest_and_locomotion_give_no_stand():
-    p = _motion(rest_a=5, move=40, rest_b=30)
-    head, tail = rest_lengths(joint_speed(p, 20.0))
-    assert head == 0 and tail > 0
-    assert [s.label for s in clip_segments(p, 20.0, "walk")] == ["walk"]
+def test_a_held_raise_or_bow_is_not_rest():
+    p = _standing(60)
+    p[:, phases.LEFT_WRIST, 2] = 1.7  # hand held up, not moving
+    assert not rest_mask(p, 20.0).any()
+    q = _standing(60)
+    q[:, phases.NECK] = [0.0, -0.4, 1.3]  # trunk bent forward ~63 degrees, still
+    assert not rest_mask(q, 20.0).any()
 
 
-def test_still_clip_has_no_action_boundary():
-    p = np.zeros((50, 22, 3))
-    assert rest_lengths(joint_speed(p, 20.0)) == (0, 0)
+def test_short_rest_and_fidgets():
+    rest = np.ones(60, bool)
+    rest[10:14] = False  # 4-frame fidget between rests -> joins the rest
+    rest[30:50] = False  # a real action
+    segs = segments_from_rest(rest, "bow")
+    assert [(s.start, s.end, s.label) for s in segs] == [(0, 30, STAND), (30, 50, "bow"), (50, 60, STAND)]
+    rest = np.zeros(40, bool)
+    rest[:5] = True  # too short to be a rest phase
+    assert [(s.start, s.end, s.label) for s in segments_from_rest(rest, "bow")] == [(0, 40, "bow")]
 
 
-def test_merge_joins_stand_across_a_junction():
-    a = label_segments(30, "bow", 0, 10)  # bow, stand
-    b = [Segment(s.start + 30, s.end + 30, s.label) for s in label_segments(40, "bow", 12, 0)]  # stand, bow
-    merged = merge_segments(a + b)
-    assert [(s.start, s.end, s.label) for s in merged] == [(0, 20, "bow"), (20, 42, "stand"), (42, 70, "bow")]
+def test_locomotion_and_still_sequences_keep_their_label():
+    p = _standing(50)
+    assert [s.label for s in sequence_segments(p, 20.0, "walk")] == ["walk"]
+    assert [s.label for s in sequence_segments(p, 20.0, "bow")] == ["bow"]
     with pytest.raises(ValueError, match="phases"):
-        merge_segments([Segment(0, 5, "a"), Segment(6, 9, "b")])
-    with pytest.raises(ValueError, match="phases"):
-        label_segments(10, "bow", 5, 5)
+        sequence_segments(np.zeros((5, 10, 3)), 20.0, "bow")
