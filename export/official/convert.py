@@ -48,12 +48,19 @@ def body_entry(path: Path | None, out: Path) -> dict | None:
         return None
     if not path.is_file():
         raise SystemExit(f"convert: --body {path} is not a file")
+    raw = path.read_bytes()
+    if raw[:4] != b"MABD" or len(raw) < 12:
+        raise SystemExit(f"convert: --body {path} is not a body.bin (no MABD magic)")
+    length = int.from_bytes(raw[8:12], "little")
+    try:
+        header = json.loads(raw[12:12 + length].decode("utf-8"))
+    except ValueError as e:
+        raise SystemExit(f"convert: --body {path} has an unreadable header: {e}") from e
     target = out / path.name
     if path.resolve() != target.resolve():
         shutil.copyfile(path, target)
     sha, size = manifest.file_digest(target)
-    header_license = "CC0-1.0"  # our MakeHuman-based body (docs/contracts.md, body.bin)
-    return {"file": target.name, "sha256": sha, "bytes": size, "license": header_license}
+    return {"file": target.name, "sha256": sha, "bytes": size, "license": header.get("license", "unknown")}
 
 
 def convert(ckpt: Path, release: Path, out: Path, smplh: Path | None = None, body: Path | None = None,

@@ -106,7 +106,7 @@ def test_smplh_translation_puts_the_soles_on_the_floor(tmp_path):
     np.testing.assert_allclose((j0 + x)[:2], 0, atol=1e-12)
 
 
-def _cli_error(capsys, *args):
+def _cli_error(*args):
     with pytest.raises(SystemExit) as e:
         convert.main(list(args))
     return str(e.value)
@@ -114,16 +114,29 @@ def _cli_error(capsys, *args):
 
 def test_cli_errors_name_the_fault(converted, tmp_path):
     rel, out = str(converted["release"]), str(tmp_path / "o")
-    assert "is not a file" in _cli_error(None, "--ckpt", str(tmp_path / "nope.pkl"), "--release", rel, "--out", out)
+    assert "is not a file" in _cli_error("--ckpt", str(tmp_path / "nope.pkl"), "--release", rel, "--out", out)
     junk = tmp_path / "junk.pkl"
     junk.write_bytes(b"junk")
-    assert "not loadable" in _cli_error(None, "--ckpt", str(junk), "--release", rel, "--out", out)
+    assert "not loadable" in _cli_error("--ckpt", str(junk), "--release", rel, "--out", out)
     torch.save({"module.priornet.mean_actions.weight": torch.zeros(64, 32)}, tmp_path / "part.pkl")
-    msg = _cli_error(None, "--ckpt", str(tmp_path / "part.pkl"), "--release", rel, "--out", out)
+    msg = _cli_error("--ckpt", str(tmp_path / "part.pkl"), "--release", rel, "--out", out)
     assert "missing keys: priornet.logvar_actions.weight" in msg
-    msg = _cli_error(None, "--ckpt", str(converted["ckpt"]), "--release", rel, "--out", out)  # official shapes expected
+    msg = _cli_error("--ckpt", str(converted["ckpt"]), "--release", rel, "--out", out)  # official shapes expected
     assert "wrong shapes" in msg and "(expected (512,))" in msg
-    assert "babel_label.py not found" in _cli_error(None, "--ckpt", str(converted["ckpt"]), "--release", str(tmp_path), "--out", out)
+    assert "babel_label.py not found" in _cli_error("--ckpt", str(converted["ckpt"]), "--release", str(tmp_path), "--out", out)
+
+
+def test_body_entry_reads_the_asset_header(tmp_path):
+    head = json.dumps({"format": "multiact-body", "license": "CC0-1.0"}).encode()
+    head += b" " * (-len(head) % 4)
+    body = tmp_path / "body.bin"
+    body.write_bytes(b"MABD" + (1).to_bytes(4, "little") + len(head).to_bytes(4, "little") + head + b"\0" * 8)
+    (tmp_path / "out").mkdir()
+    entry = convert.body_entry(body, tmp_path / "out")
+    assert entry["license"] == "CC0-1.0" and entry["bytes"] == body.stat().st_size
+    (tmp_path / "bad.bin").write_bytes(b"nope")
+    with pytest.raises(SystemExit, match="not a body.bin"):
+        convert.body_entry(tmp_path / "bad.bin", tmp_path / "out")
 
 
 def test_committed_fixture_runs():

@@ -108,3 +108,16 @@ def test_encoder_posterior_shapes(model):
         mu, logvar = model.encoder(torch.cat((b["smpl_param"], b["smpl_trans"]), 2), b["label_mask"],
                                    b["valid_mask"], mean_mask)
     assert mu.shape == logvar.shape == (2, 2, CFG["embed_dim"]) and torch.isfinite(mu).all()
+
+
+def test_causal_hint_changes_nothing(model):
+    """The replica passes tgt_is_causal=True (for export); torch's own mask detection gives the same."""
+    g = torch.Generator().manual_seed(3)
+    tgt, mem = torch.randn(120, 2, CFG["embed_dim"], generator=g), torch.randn(120, 2, CFG["embed_dim"], generator=g)
+    pad = torch.arange(120).unsqueeze(0) >= torch.tensor([[50], [90]])
+    causal = torch.triu(torch.ones(120, 120, dtype=torch.bool), diagonal=1)
+    dec = model.decoder.decoder
+    with torch.no_grad():
+        a = dec(tgt, mem, tgt_mask=causal, tgt_key_padding_mask=pad, memory_key_padding_mask=pad)
+        b = dec(tgt, mem, tgt_mask=causal, tgt_key_padding_mask=pad, memory_key_padding_mask=pad, tgt_is_causal=True)
+    assert torch.equal(a, b)
