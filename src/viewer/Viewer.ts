@@ -68,7 +68,12 @@ export class Viewer {
     this.interpolate = opts.interpolate ?? true;
     this.autoplay = opts.autoplay ?? true;
 
-    const renderer = new WebGLRenderer({ antialias: true, preserveDrawingBuffer: opts.preserveDrawingBuffer ?? false });
+    let renderer: WebGLRenderer;
+    try {
+      renderer = new WebGLRenderer({ antialias: true, preserveDrawingBuffer: opts.preserveDrawingBuffer ?? false });
+    } catch (err) {
+      throw new Error(`Viewer: WebGL is not available in this browser (${err instanceof Error ? err.message : String(err)})`);
+    }
     renderer.setPixelRatio(opts.pixelRatio ?? Math.min(window.devicePixelRatio || 1, 2));
     renderer.outputColorSpace = SRGBColorSpace;
     renderer.toneMapping = ACESFilmicToneMapping;
