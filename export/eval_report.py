@@ -171,6 +171,9 @@ def write_report(res: dict, out: str | Path) -> None:
         lines += [f"Recognizer: {r.get('config', {}).get('layers')}-layer GRU, hidden {r.get('config', {}).get('hidden')}; "
                   f"val accuracy {r.get('val_acc', float('nan')):.3f}, test accuracy {r.get('test_acc', float('nan')):.3f}, "
                   f"trained {r.get('train_minutes', float('nan')):.1f} min on CPU.", ""]
+    if meta.get("test_pairs"):
+        lines += ["Test-split label pairs (previous -> next: windows), the long-term random walks follow them: " +
+                  ", ".join(f"{a} -> {b}: {n}" for a, b, n in meta["test_pairs"]) + ".", ""]
     lines += ["## Checks", ""]
     for c in res.get("checks", {}).values():
         tag = "PASS" if c["pass"] else ("FAIL" if c["pass"] is not None else "N/A")

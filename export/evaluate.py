@@ -155,6 +155,14 @@ def _transition_stats(data: EvalData, rec: Recognize, triples, fps: float, conte
     return feats, jerk, curves
 
 
+def _pair_counts(data: EvalData) -> list[list]:
+    w = data.windows["test"]
+    pairs: dict[tuple[int, int], int] = {}
+    for a, b in zip(w.prev_action.tolist(), w.action.tolist()):
+        pairs[(a, b)] = pairs.get((a, b), 0) + 1
+    return [[data.labels[a], data.labels[b], n] for (a, b), n in sorted(pairs.items())]
+
+
 def label_walks(pairs: np.ndarray, n: int, steps: int, rng: np.random.Generator) -> np.ndarray:
     """(n, steps) label sequences: random walks over the (prev, next) pairs seen in the test split."""
     succ: dict[int, list[int]] = {}
@@ -271,6 +279,8 @@ def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print)
     results["meta"] = {"settings": asdict(settings),
                        "reps_done": {"action_transition": reps_done, "long_term": long_reps},
                        "labels": list(data.labels), "methods": methods, "samples": samples, "notes": notes,
+                       "test_pairs": _pair_counts(data), "long_term_lengths": {
+                           data.labels[k]: [int(a), int(b)] for k, (a, b) in enumerate(zip(*data.mean_lengths("test")))},
                        "windows": {"train": len(train_w), "test": len(test_w)}, "fps": fps,
                        "seconds": time.time() - t0, "source": data.source,
                        "jerk_curves": {k: [None if np.isnan(x) else float(x) for x in v] for k, v in curves.items()},
@@ -403,6 +413,9 @@ def main(argv: list[str] | None = None) -> None:
     data = load_eval_data(args.corpus)
     res = run(data, recognizer, models, settings)
     res["meta"]["checkpoints"] = used
+    summary = runs / "recognizer" / "summary.json"
+    if summary.is_file():
+        res["meta"]["recognizer"] = json.loads(summary.read_text())
     out = Path(args.out)
     write_report(res, out)
     for c in res["checks"].values():
