@@ -115,7 +115,7 @@ declare global {
       numFrames(): number;
       playing(): boolean;
       status(): { text: string; error: boolean };
-      genStatus(): { text: string; kind: string };
+      genStatus(): { text: string; kind: string; notice: string };
       timeline(): unknown;
       states(): Record<string, string>;
       idle(): boolean;
@@ -136,7 +136,7 @@ window.__multiact = {
   numFrames: () => viewer.numFrames,
   playing: () => viewer.playing,
   status: () => ({ text: statusEl.textContent ?? '', error: statusEl.classList.contains('error') }),
-  genStatus: () => ({ text: byId('gen-status').textContent ?? '', kind: app.status.kind }),
+  genStatus: () => ({ text: byId('gen-status').querySelector('.status-main')?.textContent ?? '', kind: app.status.kind, notice: app.status.noticeText }),
   timeline: () => JSON.parse(JSON.stringify(app.timeline)),
   states: () => Object.fromEntries(app.states),
   idle: () => app.loop?.isIdle() ?? false,

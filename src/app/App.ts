@@ -122,7 +122,7 @@ export class App {
     void this.checkBody(m);
     this.startGenerator(m);
     this.render();
-    if (problems.length) this.status.warn('Some of the saved or shared timeline could not be used', problems);
+    if (problems.length) this.status.notice('Some of the saved or shared timeline could not be used', problems);
     this.win.addEventListener('hashchange', () => this.onHashChange());
     if (this.opts.embed) {
       this.embedApi = new EmbedApi(this.win, {
@@ -407,7 +407,7 @@ export class App {
     const hash = this.win.location.hash;
     if (!hash || hash === encodeShareLink(this.timeline)) return;
     const r = decodeShareLink(hash, m);
-    if (r.problems.length) this.status.warn('The link could not be used in full', r.problems);
+    if (r.problems.length) this.status.notice('The link could not be used in full', r.problems);
     if (r.timeline) this.edit({ kind: 'replace', timeline: r.timeline });
   }
 

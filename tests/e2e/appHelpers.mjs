@@ -1,0 +1,50 @@
+/** Helpers for the timeline app's end-to-end tests (drag chips, wait for generation). */
+
+/** Drags palette chip `label` onto the timeline at its end (pointer events, like a mouse user). */
+export async function dragChip(page, label) {
+  const src = await page.locator(`.palette-chip[data-label="${label}"]`).boundingBox();
+  const dst = await page.locator('.timeline-track').boundingBox();
+  await page.mouse.move(src.x + src.width / 2, src.y + src.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(src.x + src.width / 2 + 20, src.y + src.height / 2 + 20, { steps: 3 });
+  await page.mouse.move(dst.x + dst.width - 30, dst.y + dst.height / 2, { steps: 6 });
+  await page.mouse.up();
+}
+
+/** Drags timeline chip `from` (index) to before chip `to` (index). */
+export async function reorderChip(page, from, to) {
+  const chips = page.locator('.seg-chip');
+  const a = await chips.nth(from).boundingBox();
+  const b = await chips.nth(to).boundingBox();
+  await page.mouse.move(a.x + a.width / 2, a.y + a.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(a.x + a.width / 2 - 10, a.y + a.height / 2, { steps: 2 });
+  await page.mouse.move(b.x + 5, b.y + b.height / 2, { steps: 8 });
+  await page.mouse.up();
+}
+
+/** Waits until every chip of the timeline is generated; returns the wait (ms). */
+export async function waitGenerated(page, n, timeout = 120_000) {
+  const t0 = Date.now();
+  await page.waitForFunction((k) => {
+    const m = window.__multiact;
+    return m.timeline().segments.length === k && m.idle();
+  }, n, { timeout });
+  return Date.now() - t0;
+}
+
+export async function appReady(page) {
+  await page.evaluate(() => window.__multiact.appReady);
+  await page.waitForFunction(() => document.querySelectorAll('.palette-chip').length > 0 || window.__multiact.genStatus().kind === 'error', null, { timeout: 30_000 });
+}
+
+/** Opens the page with an empty autosave (pages of one test browser share localStorage). */
+export async function openFresh(app, query = '') {
+  const { page, errors } = await app.open(query);
+  await page.evaluate(() => localStorage.clear());
+  await page.reload({ waitUntil: 'load' });
+  errors.length = 0; // the reload aborts the first load's requests (worker script): not errors
+  await page.evaluate(() => window.__multiact.ready);
+  await appReady(page);
+  return { page, errors };
+}
