@@ -103,7 +103,7 @@ class Reader {
   str(what: string, problems: string[]): string {
     const n = this.varint();
     if (n > MAX_STRING) {
-      problems.push(`${what} is ${n > 1e9 ? 'too' : n} bytes long (at most ${MAX_STRING})`);
+      problems.push(`share link: ${what} is ${n > 1e9 ? 'too' : n} bytes long (at most ${MAX_STRING})`);
       if (!Number.isFinite(n) || this.pos + n > this.end) throw new Truncated();
     }
     if (this.pos + n > this.end) throw new Truncated();
