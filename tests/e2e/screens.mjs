@@ -1,7 +1,8 @@
 /**
  * Writes the viewer screenshots committed under reports/screens/ from the BUILT page:
  *   tpose-front.png, tpose-side.png (rest pose), walk-posed.png (a frame of the walk fixture,
- *   three-quarter view), closeup-shadow.png (close-up: shading, normals, self-shadow), page.png.
+ *   three-quarter view), closeup-shadow.png (close-up: shading, normals, self-shadow), page.png,
+ *   walk-far.png (about 14 m from the origin: floor, shadow and follow camera still with the body).
  * Run: node tests/e2e/screens.mjs   (builds if sources are newer than dist/)
  */
 import fs from 'node:fs';
@@ -36,6 +37,29 @@ try {
     v.rig.controls.update();
   });
   await shot('closeup-shadow.png');
+  // A long walk (the fixture repeated 12 times, each copy shifted on by the distance it covers):
+  // at ~14 m from the origin the floor, the shadow and the follow camera must still be with the body.
+  await page.evaluate(async () => {
+    const v = window.__multiact.viewer;
+    const one = v.frames.slice();
+    const n = one.length / 315;
+    const dy = one[(n - 1) * 315 + 313] - one[313] + (one[(n - 1) * 315 + 313] - one[(n - 2) * 315 + 313]);
+    const all = new Float32Array(one.length * 12);
+    for (let k = 0; k < 12; k++) {
+      all.set(one, k * one.length);
+      for (let f = 0; f < n; f++) all[k * one.length + f * 315 + 313] += k * dy;
+    }
+    v.setMotion({ fps: 20, numFrames: 12 * n, frames: all }, { autoplay: false, startFrame: 12 * n - 12 });
+    v.follow = true;
+    v.loop = false;
+    v.resetCamera();
+    v.play();
+    await new Promise((r) => setTimeout(r, 1500));
+    v.pause();
+    const p = v.skinnedBody.bones[0].position;
+    return `frame ${v.frame + 1}/${v.numFrames}, pelvis at world (${p.x.toFixed(2)}, ${p.y.toFixed(2)}, ${p.z.toFixed(2)}) m`;
+  }).then((s) => console.log('walk-far:', s));
+  await shot('walk-far.png');
   if (errors.length) { console.error('page errors:', errors); process.exitCode = 1; }
 } finally {
   await app.close();
