@@ -131,15 +131,31 @@ def sgemm_peak(n: int = 1024, m: int | None = None, k: int | None = None, reps: 
             "median_gflops": float(np.median(rates)), "reps": reps}
 
 
+def step_counts(models_dir: str, files: dict[str, str], batches=(1, 4)) -> dict[str, int]:
+    """{"<kind>.<variant>.b<batch>": FLOPs} of the bench step (export/bench.py) for each file."""
+    from . import bench
+    manifest = bench.load_manifest(models_dir)
+    out = {}
+    for key, path in files.items():
+        kind = key.split(".")[0]
+        for b in batches:
+            out[f"{key}.b{b}"] = count(path, bench.step_feeds(manifest, kind, b))["total"]
+    return out
+
+
 def main(argv=None) -> None:
     from .optimize import random_feeds
     ap = argparse.ArgumentParser(prog="python -m export.flops", description=__doc__.split("\n")[0])
-    ap.add_argument("--model", action="append", default=[])
+    ap.add_argument("--model", action="append", default=[], help="a model file (random valid inputs)")
     ap.add_argument("--batch", type=int, default=1)
+    ap.add_argument("--step", help="a bundle folder: count the bench step instead; files as KEY=PATH")
+    ap.add_argument("--file", action="append", default=[], help="with --step: <kind>.<variant>=path")
     ap.add_argument("--peak", action="store_true", help="also measure the native sgemm peak")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     out = {"models": {p: count(p, random_feeds(p, args.batch)) for p in args.model}}
+    if args.step:
+        out["step"] = step_counts(args.step, dict(f.split("=", 1) for f in args.file))
     if args.peak:
         out["sgemm_1024"] = sgemm_peak(1024)
     if args.json:
@@ -148,6 +164,8 @@ def main(argv=None) -> None:
     for p, c in out["models"].items():
         print(f"{p}: {c['total'] / 1e6:.1f} MFLOP (weights {c['matmul_weights'] / 1e6:.1f}, attention "
               f"{c['attention'] / 1e6:.1f}, conv {c['conv'] / 1e6:.1f}) in {c['nodes']} nodes")
+    for k, v in out.get("step", {}).items():
+        print(f"{k}: {v / 1e6:.1f} MFLOP")
     if args.peak:
         s = out["sgemm_1024"]
         print(f"sgemm 1024^3, 1 thread: best {s['best_gflops']:.1f} GFLOP/s, median {s['median_gflops']:.1f}")

@@ -1,0 +1,107 @@
+/**
+ * First frame: time from navigation to the first generated frame on screen, on the BUILT app
+ * (vite build of the working tree, served by our own isolated static server), opened with a
+ * three-chip share link.
+ *
+ * 1. Open the app, drag three palette chips onto the timeline (as a user), wait until they are
+ *    generated, read the share link (window.__multiact.shareUrl()).
+ * 2. In a fresh browser context (no cache, no autosave), navigate to the link; in the page, wait
+ *    until the viewer holds generated frames and two animation frames have been presented; report
+ *    performance.now() then (ms since the navigation started), plus the app's own step/load times.
+ * Repeated `runs` times; returns { median_ms, min_ms, max_ms, runs, link, detail } or
+ * { value: null, reason } where the app cannot generate.
+ */
+import { spawnSync } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+
+export function buildApp(root) {
+  const out = fs.mkdtempSync(path.join(os.tmpdir(), 'bench-dist-'));
+  const r = spawnSync(process.execPath, [path.join(root, 'node_modules/vite/bin/vite.js'), 'build', '--bypass-lock', '--logLevel', 'warn', '--outDir', out, '--emptyOutDir'],
+    { cwd: root, encoding: 'utf8', timeout: 10 * 60e3 });
+  if (r.status !== 0) throw new Error(`vite build failed: ${(r.stderr || r.stdout).slice(-600)}`);
+  return out;
+}
+
+/** Bytes of the built app by kind: js (all .js/.mjs), wasm, css, models (files under models/). */
+export function distBytes(dir) {
+  const acc = { js: 0, wasm: 0, css: 0, html: 0, models: 0, other: 0, js_files: 0 };
+  const walk = (d, rel) => {
+    for (const e of fs.readdirSync(d, { withFileTypes: true })) {
+      const p = path.join(d, e.name), r = path.join(rel, e.name);
+      if (e.isDirectory()) { walk(p, r); continue; }
+      const n = fs.statSync(p).size;
+      if (r.startsWith('models' + path.sep)) acc.models += n;
+      else if (/\.(m?js)$/.test(e.name)) { acc.js += n; acc.js_files++; }
+      else if (e.name.endsWith('.wasm')) acc.wasm += n;
+      else if (e.name.endsWith('.css')) acc.css += n;
+      else if (e.name.endsWith('.html')) acc.html += n;
+      else acc.other += n;
+    }
+  };
+  walk(dir, '');
+  return acc;
+}
+
+async function dragChip(page, label) {
+  const src = await page.locator(`.palette-chip[data-label="${label}"]`).boundingBox();
+  const dst = await page.locator('.timeline-track').boundingBox();
+  await page.mouse.move(src.x + src.width / 2, src.y + src.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(src.x + src.width / 2 + 20, src.y + src.height / 2 + 20, { steps: 3 });
+  await page.mouse.move(dst.x + dst.width - 30, dst.y + dst.height / 2, { steps: 6 });
+  await page.mouse.up();
+}
+
+export async function firstFrame(browserCtxFactory, url, { runs = 3, log = () => {} } = {}) {
+  // 1. a share link with three chips
+  let link;
+  {
+    const ctx = await browserCtxFactory();
+    const page = await ctx.newPage();
+    try {
+      await page.goto(url);
+      await page.evaluate(() => window.__multiact.appReady);
+      await page.waitForFunction(() => document.querySelectorAll('.palette-chip').length > 0 || window.__multiact.genStatus().kind === 'error', null, { timeout: 60e3 });
+      const gen = await page.evaluate(() => window.__multiact.genStatus());
+      if (gen.kind === 'error') return { value: null, reason: `the app reports an error: ${gen.text}` };
+      const labels = await page.$$eval('.palette-chip', (els) => els.map((e) => e.dataset.label));
+      if (labels.length < 3) return { value: null, reason: `the palette has ${labels.length} labels` };
+      for (const l of labels.slice(0, 3)) await dragChip(page, l);
+      await page.waitForFunction(() => window.__multiact.timeline().segments.length === 3 && window.__multiact.idle(), null, { timeout: 180e3 });
+      link = await page.evaluate(() => window.__multiact.shareUrl());
+    } catch (e) {
+      return { value: null, reason: `could not make a three-chip link on the built app: ${e.message.slice(0, 300)}` };
+    } finally {
+      await ctx.close();
+    }
+  }
+  const hash = link.slice(link.indexOf('#'));
+  log(`first frame: link ${hash.slice(0, 40)}...`);
+  // 2. navigate to it in fresh contexts
+  const times = [], detail = [];
+  for (let i = 0; i < runs; i++) {
+    const ctx = await browserCtxFactory();
+    const page = await ctx.newPage();
+    try {
+      await page.goto(url + hash);
+      const r = await page.evaluate(async () => {
+        while (!(window.__multiact && window.__multiact.numFrames() > 0)) await new Promise((res) => setTimeout(res, 5));
+        await new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(res)));
+        const t = performance.now();
+        const nav = performance.getEntriesByType('navigation')[0];
+        return { ms: t, dom_content_loaded_ms: nav?.domContentLoadedEventEnd ?? null, step_times_ms: window.__multiact.app.stepTimes ?? null, gen: window.__multiact.genStatus().text };
+      });
+      times.push(r.ms);
+      detail.push(r);
+    } catch (e) {
+      detail.push({ error: e.message.slice(0, 300) });
+    } finally {
+      await ctx.close();
+    }
+  }
+  if (!times.length) return { value: null, reason: `no run reached a frame: ${JSON.stringify(detail).slice(0, 300)}` };
+  times.sort((a, b) => a - b);
+  return { median_ms: times[times.length >> 1], min_ms: times[0], max_ms: times[times.length - 1], runs: times.length, link: hash, detail };
+}

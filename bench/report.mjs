@@ -1,0 +1,142 @@
+/**
+ * reports/bench.md from reports/bench.json: targets, the step table (with GFLOP/s vs the measured
+ * ceiling of each runtime), before/after of each optimisation, the Python table, first frame,
+ * bytes, CPU per frame, memory, notes. renderMarkdown(report) -> string. Also a CLI:
+ *   node bench/report.mjs [reports/bench.json]   (rewrites the .md next to it)
+ */
+import fs from 'node:fs';
+import { fileURLToPath } from 'node:url';
+
+const f = (x, d = 2) => (x === null || x === undefined || Number.isNaN(x) ? '-' : Number(x).toFixed(d));
+const mb = (b) => (b === null || b === undefined ? '-' : `${(b / 1e6).toFixed(2)} MB`);
+
+function ceilingOf(r, rep) {
+  const c = rep.ceilings ?? {};
+  const per = r.runtime.includes('wasm')
+    ? (r.runtime.endsWith('chromium') ? c.wasm_simd128_chromium : c.wasm_simd128_node)?.best_gflops
+    : r.runtime.includes('webgpu') ? null : c.native_sgemm_1thread?.best_gflops ?? rep.python?.sgemm_peak?.['1024']?.best_gflops;
+  return per ? per * Math.max(1, r.threads) : null;
+}
+
+function gflops(r, flops) {
+  const fl = flops?.[`${r.model}.${r.variant}.b${r.batch}`];
+  return fl ? fl / r.median_ms / 1e6 : null;
+}
+
+function find(rows, q) {
+  return rows.find((r) => Object.entries(q).every(([k, v]) => r[k] === v));
+}
+
+export function renderMarkdown(rep) {
+  const rows = rep.rows ?? [];
+  const L = [];
+  L.push('# Bench: one model step');
+  L.push('');
+  L.push(`Bundle \`${rep.bundle_id}\` (${rep.models_dir}), generated ${rep.generated_at} by \`npm run bench\` (and \`python -m export.bench\` for the Python rows and the variants).`);
+  const s = rep.step ?? {};
+  L.push(`Step: MACVAE prev_len ${s.prev_len}, trans_len ${s.trans_len}, curr_len ${s.curr_len} (the first label's default lengths, the app's prev_len rule); ACTOR length ${s.actor_len}.`);
+  L.push(`Machine: ${rep.machine?.cpus} CPUs (${rep.machine?.cpu}), load average ${rep.machine?.loadavg_start?.map((x) => x.toFixed(1)).join('/')} at start, ${rep.machine?.loadavg_end?.map((x) => x.toFixed(1)).join('/')} at end: the CPUs were shared with training jobs, so medians carry their noise; min is the least disturbed run.`);
+  L.push('Variants: `plain` = the bundle file as exported; `fast` = export/fast_attention.py (exact: folded two-vector cross-attention, generated frames only); `fast.ort` = + onnxruntime offline graph optimisation (extended); `fast.fp16w` = fp16-stored weights; `fast.int8` = dynamic int8 MatMul weights.');
+  L.push('');
+  // targets
+  const shippedVariant = 'plain';
+  const chromeDef = (v) => find(rows, { runtime: 'ort-web-wasm-chromium', model: 'macvae', batch: 1, variant: v, page_default: true });
+  const chrome1 = (v) => find(rows, { runtime: 'ort-web-wasm-chromium', model: 'macvae', batch: 1, variant: v, threads: 1 });
+  L.push('## Targets');
+  L.push('');
+  L.push('| target | limit | measured (median) | met |');
+  L.push('|---|---|---|---|');
+  const tgt = (name, limit, val, unit = 'ms') => L.push(`| ${name} | ${limit} ${unit} | ${val === null || val === undefined ? 'not measured' : `${f(val, unit === 'MB' ? 2 : 1)} ${unit}`} | ${val === null || val === undefined ? '-' : val <= limit ? 'yes' : `no (+${f(val - limit, 1)} ${unit}, ${f(val / limit, 2)}x)`} |`);
+  for (const v of [shippedVariant, 'fast', 'fast.ort']) {
+    const d = chromeDef(v), o = chrome1(v);
+    if (d) tgt(`MACVAE b1, Chromium, page default (${d.threads} threads), ${v}`, 30, d.median_ms);
+    if (o) tgt(`MACVAE b1, Chromium, 1-thread WASM, ${v}`, 50, o.median_ms);
+  }
+  tgt('first frame from a 3-chip share link (built app)', 1500, rep.first_frame_ms);
+  tgt('default models together (manifest files)', 10, rep.model_bytes?.total / 1e6, 'MB');
+  if (rep.first_frame_ms === null || rep.first_frame_ms === undefined) L.push(`\nFirst frame not measured: ${rep.first_frame?.reason ?? 'skipped'}`);
+  L.push('');
+  L.push('## Step times (ms)');
+  L.push('');
+  L.push('| runtime | model | variant | batch | threads | median | min | max | GFLOP/s | ceiling GFLOP/s | % of ceiling |');
+  L.push('|---|---|---|---|---|---|---|---|---|---|---|');
+  for (const r of rows) {
+    const g = gflops(r, rep.flops), c = ceilingOf(r, rep);
+    L.push(`| ${r.runtime}${r.page_default ? ' (page default)' : ''} | ${r.model} | ${r.variant} | ${r.batch} | ${r.threads || 'gpu'} | ${f(r.median_ms)} | ${f(r.min_ms)} | ${f(r.max_ms)} | ${f(g, 1)} | ${f(c, 1)} | ${g && c ? f((100 * g) / c, 0) + '%' : '-'} |`);
+  }
+  L.push('');
+  if (rep.chromium && !rep.chromium.webgpu_available) L.push(`WebGPU: not offered by this Chromium (${(rep.notes ?? []).filter((n) => n.startsWith('WebGPU')).join('; ') || 'no adapter'}); no WebGPU rows.\n`);
+  // FLOPs and ceilings
+  L.push('## FLOPs per step and ceilings');
+  L.push('');
+  L.push('| model.variant.batch | MFLOP |');
+  L.push('|---|---|');
+  for (const [k, v] of Object.entries(rep.flops ?? {})) L.push(`| ${k} | ${f(v / 1e6, 1)} |`);
+  const c = rep.ceilings ?? {};
+  L.push('');
+  L.push(`Ceilings per thread (best of reps): native sgemm 1024^3 (torch, 1 thread) ${f(c.native_sgemm_1thread?.best_gflops, 1)} GFLOP/s (median ${f(c.native_sgemm_1thread?.median_gflops, 1)}); WASM SIMD128 f32x4 mul+add (bench/wasm_peak) Node ${f(c.wasm_simd128_node?.best_gflops, 1)}, Chromium ${f(c.wasm_simd128_chromium?.best_gflops, 1)} GFLOP/s; relaxed-SIMD madd: ${c.wasm_relaxed_madd_node?.error ? 'not available in Node' : f(c.wasm_relaxed_madd_node?.best_gflops, 1)} / ${c.wasm_relaxed_madd_chromium?.error ? 'not available in Chromium' : f(c.wasm_relaxed_madd_chromium?.best_gflops, 1)}.`);
+  L.push('');
+  // before / after
+  L.push('## Optimisations, before -> after (median ms [min])');
+  L.push('');
+  L.push('| change | runtime | model | batch | threads | before | after | speed-up (median) | bytes before -> after |');
+  L.push('|---|---|---|---|---|---|---|---|---|');
+  const pair = (label, rt, model, batch, qa, qb) => {
+    const a = find(rows, { runtime: rt, model, batch, ...qa }), b = find(rows, { runtime: rt, model, batch, ...qb });
+    if (!a || !b) return;
+    const ba = rep.variant_bytes?.[`${model}.${a.variant}`], bb = rep.variant_bytes?.[`${model}.${b.variant}`];
+    L.push(`| ${label} | ${rt} | ${model} | ${batch} | ${a.threads}->${b.threads} | ${f(a.median_ms)} [${f(a.min_ms)}] | ${f(b.median_ms)} [${f(b.min_ms)}] | ${f(a.median_ms / b.median_ms)}x | ${mb(ba)} -> ${mb(bb)} |`);
+  };
+  for (const rt of ['ort-web-wasm-chromium', 'ort-web-wasm-node', 'ort-node-native']) {
+    for (const model of ['macvae', 'actor']) {
+      for (const batch of [1, 4]) {
+        pair('fast_attention (exact)', rt, model, batch, { variant: 'plain', threads: 1 }, { variant: 'fast', threads: 1 });
+        pair('+ ORT offline optimisation', rt, model, batch, { variant: 'fast', threads: 1 }, { variant: 'fast.ort', threads: 1 });
+        pair('fp16 weights', rt, model, batch, { variant: 'fast', threads: 1 }, { variant: 'fast.fp16w', threads: 1 });
+        pair('int8 dynamic', rt, model, batch, { variant: 'fast', threads: 1 }, { variant: 'fast.int8', threads: 1 });
+        pair('threads 1 -> 2', rt, model, batch, { variant: 'fast', threads: 1 }, { variant: 'fast', threads: 2 });
+      }
+    }
+  }
+  L.push('');
+  // python
+  const py = rep.python;
+  if (py) {
+    L.push('## PyTorch eager vs onnxruntime (Python)');
+    L.push('');
+    L.push(`\`python -m export.bench\` (torch ${py.torch}, onnxruntime ${py.onnxruntime}); weights: macvae ${py.weights?.macvae}, actor ${py.weights?.actor}. Max |output - plain PyTorch| per variant: ${Object.entries(py.parity_vs_plain_torch ?? {}).map(([k, v]) => `${k} ${v.toExponential(1)}`).join(', ')}.`);
+    L.push('');
+    L.push('| runtime | model | variant | batch | threads | median | min | max | GFLOP/s |');
+    L.push('|---|---|---|---|---|---|---|---|---|');
+    for (const r of py.rows ?? []) {
+      const fl = py.flops?.[`${r.model}.${r.variant}.b${r.batch}`];
+      L.push(`| ${r.runtime} | ${r.model} | ${r.variant} | ${r.batch} | ${r.threads} | ${f(r.median_ms)} | ${f(r.min_ms)} | ${f(r.max_ms)} | ${fl ? f(fl / r.median_ms / 1e6, 1) : '-'} |`);
+    }
+    L.push('');
+  }
+  L.push('## App, bytes, CPU per frame, memory');
+  L.push('');
+  const ff = rep.first_frame;
+  if (ff && ff.median_ms !== undefined) L.push(`- First frame (navigation -> first generated frame presented, built app, 3-chip link, fresh context): median ${f(ff.median_ms, 0)} ms, min ${f(ff.min_ms, 0)}, max ${f(ff.max_ms, 0)} over ${ff.runs} runs; app step times in those runs: ${(ff.detail ?? []).map((d) => (d.step_times_ms ?? []).map((x) => x.toFixed(0)).join('/')).join('; ')} ms.`);
+  else L.push(`- First frame: null (${ff?.reason ?? 'not run'}).`);
+  L.push(`- Models: ${Object.entries(rep.model_bytes ?? {}).map(([k, v]) => `${k} ${mb(v)}`).join(', ')}.`);
+  L.push(`- Variant files: ${Object.entries(rep.variant_bytes ?? {}).map(([k, v]) => `${k} ${mb(v)}`).join(', ')}.`);
+  const b = rep.bundle_bytes;
+  if (b) L.push(`- Built app (vite build dist/): JS ${mb(b.js)} in ${b.js_files} files, WASM ${mb(b.wasm)}, CSS ${mb(b.css)}, models folder ${mb(b.models)}.`);
+  const fc = rep.frame_cpu;
+  if (fc) L.push(`- CPU per frame (Node, ${fc.source}, ${fc.passes} passes): ${Object.entries(fc.us_per_frame).map(([k, v]) => `${k} median ${f(v.median, 1)} us (min ${f(v.min, 1)}, max ${f(v.max, 1)})`).join('; ')}.`);
+  const pm = rep.peak_memory;
+  if (pm) L.push(`- Peak memory: Node max RSS ${Object.entries(pm.node_max_rss_bytes ?? {}).map(([k, v]) => `${k} ${mb(v)}`).join(', ')}; Chromium bench page (measureUserAgentSpecificMemory) ${mb(pm.chromium_page_bytes)}.`);
+  if (rep.notes?.length) {
+    L.push('');
+    L.push('## Notes');
+    L.push('');
+    for (const n of rep.notes) L.push(`- ${n}`);
+  }
+  return L.join('\n') + '\n';
+}
+
+if (process.argv[1] === fileURLToPath(import.meta.url)) {
+  const p = process.argv[2] ?? 'reports/bench.json';
+  fs.writeFileSync(p.replace(/\.json$/, '.md'), renderMarkdown(JSON.parse(fs.readFileSync(p, 'utf8'))));
+}

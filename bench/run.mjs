@@ -1,0 +1,163 @@
+/**
+ * npm run bench [-- --models public/models] [--reps 20] [--warmup 3] [--quick] [--skip node,chromium,first-frame,cpu]
+ *
+ * One MACVAE step (batch 1 and 4) and one ACTOR step on: onnxruntime-web WASM in Node (1 and 2
+ * threads), onnxruntime-node native (1 and 2), onnxruntime-web WASM in headless Chromium on our
+ * own cross-origin-isolated bench page (1 thread and the app's default thread count), WebGPU where
+ * Chromium offers it. Models: the bundle's files ("plain") and, where `python -m export.bench` wrote
+ * them to export/.cache/bench/<bundle id>/, the fast/optimised variants.
+ * Also: FLOPs per step (python -m export.flops) and the GFLOP/s achieved vs the measured ceilings
+ * (native sgemm, WASM SIMD128 mul+add), first frame of the built app from a share link, JS bundle
+ * bytes, CPU time per frame of FK and the viewer's bone update, peak memory.
+ * Prints a table, writes reports/bench.json (keeping its "python" key) and reports/bench.md.
+ */
+import { spawnSync } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+import { benchNode } from './node.mjs';
+import { benchChromium, startServer, withBrowser } from './chromium.mjs';
+import { buildApp, distBytes, firstFrame } from './firstFrame.mjs';
+import { measurePeak } from './wasm_peak/peak.mjs';
+import { renderMarkdown } from './report.mjs';
+
+const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
+const argv = process.argv.slice(2);
+const opt = (k, d) => (argv.includes(k) ? argv[argv.indexOf(k) + 1] : d);
+const quick = argv.includes('--quick');
+const modelsDir = path.resolve(ROOT, opt('--models', 'public/models'));
+const reps = Number(opt('--reps', quick ? 5 : 20));
+const warmup = Number(opt('--warmup', quick ? 1 : 3));
+const skip = new Set(opt('--skip', '').split(',').filter(Boolean));
+const reportPath = path.resolve(ROOT, opt('--report', 'reports/bench.json'));
+const log = (m) => process.stderr.write(`[bench] ${m}\n`);
+
+const manifest = JSON.parse(fs.readFileSync(path.join(modelsDir, 'manifest.json'), 'utf8'));
+const variantsDir = path.resolve(ROOT, opt('--variants', path.join('export/.cache/bench', manifest.id)));
+const VARIANTS = ['fast', 'fast.ort', 'fast.fp16w', 'fast.int8'];
+const files = {};
+for (const m of manifest.models) {
+  files[`${m.kind}.plain`] = path.join(modelsDir, m.file);
+  for (const v of VARIANTS) {
+    const p = path.join(variantsDir, `${m.kind}.${v}.onnx`);
+    if (fs.existsSync(p)) files[`${m.kind}.${v}`] = p;
+  }
+}
+const main = Object.fromEntries(Object.entries(files).filter(([k]) => /\.(plain|fast)$/.test(k)));
+log(`models ${modelsDir} (${manifest.id}); variants: ${Object.keys(files).join(', ')}`);
+
+const report = fs.existsSync(reportPath) ? JSON.parse(fs.readFileSync(reportPath, 'utf8')) : {};
+const out = {
+  generated_at: new Date().toISOString(), models_dir: path.relative(ROOT, modelsDir), bundle_id: manifest.id,
+  machine: { cpus: os.cpus().length, cpu: os.cpus()[0]?.model, loadavg_start: os.loadavg() },
+  step: null, rows: [], notes: [], model_bytes: {}, variant_bytes: {},
+};
+for (const m of manifest.models) out.model_bytes[m.kind] = fs.statSync(path.join(modelsDir, m.file)).size;
+out.model_bytes.total = manifest.models.reduce((a, m) => a + out.model_bytes[m.kind], 0);
+for (const [k, p] of Object.entries(files)) out.variant_bytes[k] = fs.statSync(p).size;
+const { stepLengths } = await import('./page/step.mjs');
+out.step = stepLengths(manifest);
+
+// FLOPs and the native ceiling (Python)
+{
+  const args = ['-m', 'export.flops', '--step', modelsDir, '--peak', '--json', ...Object.entries(files).flatMap(([k, p]) => ['--file', `${k}=${p}`])];
+  const r = spawnSync('python', args, { cwd: ROOT, encoding: 'utf8', timeout: 10 * 60e3 });
+  if (r.status === 0) {
+    const j = JSON.parse(r.stdout.trim().split('\n').pop());
+    out.flops = j.step;
+    out.ceilings = { native_sgemm_1thread: j.sgemm_1024 };
+  } else {
+    out.notes.push(`export.flops failed: ${r.stderr.slice(-300)}`);
+  }
+}
+out.ceilings = { ...(out.ceilings ?? {}), wasm_simd128_node: await measurePeak(), wasm_relaxed_madd_node: await measurePeak({ fma: true }) };
+
+if (!skip.has('node')) {
+  const job = { manifest, files, batches: [1, 4], reps, warmup };
+  const jobPath = path.join(os.tmpdir(), `bench-job-${process.pid}.json`);
+  const mainJob = { ...job, files: main };
+  let res = benchNode(job, [{ runtime: 'web', threads: 1 }, { runtime: 'native', threads: 1 }], jobPath, log);
+  const res2 = benchNode(mainJob, [{ runtime: 'web', threads: 2 }, { runtime: 'native', threads: 2 }], jobPath, log);
+  fs.rmSync(jobPath, { force: true });
+  out.rows.push(...res.rows, ...res2.rows);
+  out.notes.push(...res.notes, ...res2.notes);
+  out.versions = { ...res.versions, ...res2.versions };
+  out.peak_memory = { node_max_rss_bytes: { ...res.max_rss_bytes, ...res2.max_rss_bytes } };
+}
+
+let built = null;
+if (!skip.has('chromium') || !skip.has('first-frame')) {
+  await withBrowser(async (browser) => {
+    out.chromium_version = browser.version();
+    if (!skip.has('chromium')) {
+      const server = await startServer({ roots: { '/bench/': path.join(ROOT, 'bench'), '/ort/': path.join(ROOT, 'node_modules/onnxruntime-web/dist'), '/models/': modelsDir, '/variants/': variantsDir } });
+      const urls = Object.fromEntries(Object.entries(files).map(([k, p]) => [k, (p.startsWith(modelsDir) ? '/models/' : '/variants/') + path.basename(p)]));
+      const plan = (keys, threads) => keys.flatMap((key) => [1, 4].map((batch) => ({ key, batch, threads })));
+      try {
+        const res = await benchChromium(browser, {
+          url: server.url, manifest, files: urls, reps, warmup, webgpuKeys: Object.keys(main),
+          plans: [plan(Object.keys(files), 1), plan(Object.keys(files), 'default')],
+        }, log);
+        out.rows.push(...res.rows);
+        out.notes.push(...res.notes, ...(res.webgpu?.notes ?? []));
+        out.chromium = { env: res.env, webgpu_available: res.webgpu?.available ?? false };
+        out.ceilings.wasm_simd128_chromium = res.wasm_peak?.simd128_muladd;
+        out.ceilings.wasm_relaxed_madd_chromium = res.wasm_peak?.relaxed_madd;
+        out.peak_memory = { ...(out.peak_memory ?? {}), chromium_page_bytes: res.memory_bytes };
+      } finally {
+        await server.close();
+      }
+    }
+    if (!skip.has('first-frame')) {
+      try {
+        log('vite build of the app ...');
+        built = buildApp(ROOT);
+        out.bundle_bytes = distBytes(built);
+        const server = await startServer({ roots: { '/': built } });
+        try {
+          const r = await firstFrame(() => browser.newContext({ viewport: { width: 1280, height: 800 } }), server.url + '/', { runs: quick ? 1 : 3, log });
+          out.first_frame_ms = r.median_ms ?? null;
+          out.first_frame = r;
+        } finally {
+          await server.close();
+        }
+      } catch (e) {
+        out.first_frame_ms = null;
+        out.first_frame = { value: null, reason: e.message.slice(0, 400) };
+      }
+    }
+  });
+}
+if (built) fs.rmSync(built, { recursive: true, force: true });
+
+if (!skip.has('cpu')) {
+  try {
+    const { build } = await import('vite');
+    const cacheDir = path.join(ROOT, 'node_modules/.cache/multiact-bench');
+    await build({ configFile: false, publicDir: false, logLevel: 'warn', root: ROOT, build: { ssr: path.join(ROOT, 'bench/cpu/frameCpu.ts'), outDir: cacheDir, emptyOutDir: true } });
+    const { frameCpu } = await import(pathToFileURL(path.join(cacheDir, 'frameCpu.js')).href);
+    const ort = await import('onnxruntime-node');
+    const { stepFeeds } = await import('./page/step.mjs');
+    const s = await ort.InferenceSession.create(files['actor.plain'] ?? files['macvae.plain']);
+    const kind = files['actor.plain'] ? 'actor' : 'macvae';
+    const res = await s.run(stepFeeds(ort, manifest, kind, 1));
+    const n = kind === 'actor' ? out.step.actor_len : out.step.trans_len + out.step.curr_len;
+    const frames = new Float32Array(res[Object.keys(res)[0]].data.subarray(0, n * 315));
+    await s.release();
+    const body = manifest.body?.file ? path.join(modelsDir, manifest.body.file) : path.join(modelsDir, 'body.bin');
+    out.frame_cpu = { source: `${kind} step output (${n} frames) on ${path.basename(body)}`, ...frameCpu(new Uint8Array(fs.readFileSync(body)), frames) };
+  } catch (e) {
+    out.frame_cpu = null;
+    out.notes.push(`frame cpu: ${e.message.slice(0, 300)}`);
+  }
+}
+
+out.machine.loadavg_end = os.loadavg();
+const final = { ...report, ...out, python: report.python ?? null };
+fs.mkdirSync(path.dirname(reportPath), { recursive: true });
+fs.writeFileSync(reportPath, JSON.stringify(final, null, 1) + '\n');
+const md = renderMarkdown(final);
+fs.writeFileSync(reportPath.replace(/\.json$/, '.md'), md);
+process.stdout.write(md.split('\n## ')[0] + '\n');
+log(`wrote ${path.relative(ROOT, reportPath)} and .md`);
