@@ -107,6 +107,8 @@ export class Viewer {
     const changed = () => { this.needsPose = true; this.dirty = true; };
     for (const t of ['motion', 'frame', 'append', 'play', 'pause'] as const) this.player.on(t, changed);
     this.rig.controls.addEventListener('change', () => { this.dirty = true; });
+    // three.js rebuilds its GPU state after a lost context comes back; draw again then.
+    renderer.domElement.addEventListener('webglcontextrestored', () => { this.dirty = true; this.needsPose = true; });
 
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
