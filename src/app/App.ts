@@ -205,10 +205,12 @@ export class App {
     if (!loaded) return; // the page already said why
     this.body = loaded.body;
     const { bytes } = loaded;
-    const sha = bytes.length === m.body.bytes ? await sha256Hex(bytes) : null;
-    if (bytes.length !== m.body.bytes || (sha !== null && sha !== m.body.sha256)) {
+    const mb = m.body;
+    if (!mb) return; // body-null bundle (official): the user brings SMPL-H, the CC0 body stands in
+    const sha = bytes.length === mb.bytes ? await sha256Hex(bytes) : null;
+    if (bytes.length !== mb.bytes || (sha !== null && sha !== mb.sha256)) {
       this.status.warn('The body file does not match the model bundle', [
-        `${m.body.file}: ${bytes.length} bytes${sha ? `, sha256 ${sha.slice(0, 12)}...` : ''}; the manifest says ${m.body.bytes} bytes, sha256 ${m.body.sha256.slice(0, 12)}...`,
+        `${mb.file}: ${bytes.length} bytes${sha ? `, sha256 ${sha.slice(0, 12)}...` : ''}; the manifest says ${mb.bytes} bytes, sha256 ${mb.sha256.slice(0, 12)}...`,
       ], 'The motion is still generated; the body may look wrong.');
     }
   }

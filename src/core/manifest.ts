@@ -43,7 +43,8 @@ export interface Manifest {
   trainedOn: string;
   license: string;
   attribution: string;
-  body: { file: string; sha256: string; bytes: number; license: string };
+  /** The body asset of the bundle; null where the user brings SMPL-H (a converted official folder). */
+  body: { file: string; sha256: string; bytes: number; license: string } | null;
   models: ModelEntry[];
 }
 
@@ -226,8 +227,9 @@ export function validateManifest(raw: unknown): Manifest {
   const license = c.str(raw, 'license', 'manifest');
   const attribution = typeof raw.attribution === 'string' ? raw.attribution : '';
 
-  let body: Manifest['body'] = { file: '', sha256: '', bytes: 0, license: '' };
-  if (!isObj(raw.body)) c.fail('manifest.body', 'must be {file, sha256, bytes, license}', raw.body);
+  let body: Manifest['body'] = null;
+  if (raw.body === null) body = null; // the user brings the body (docs/official.md)
+  else if (!isObj(raw.body)) c.fail('manifest.body', 'must be {file, sha256, bytes, license} or null', raw.body);
   else {
     const b = raw.body;
     body = {
