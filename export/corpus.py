@@ -90,6 +90,22 @@ def calibrate(clips: list[Clip]) -> tuple[rt.Calibration, dict]:
     return cal, info
 
 
+def bone_lengths(clip: Clip, rest: np.ndarray) -> dict:
+    """Source bone lengths (median over the clip, scaled by leg length, m) beside our body's."""
+    src, _ = _source_motion([clip])
+    scale = rt.leg_length(rest) / (0.01 * rt.source_leg_length(src))
+    j = rt.JOINT_INDEX
+    pairs = {f"{b} -> {child}": (child, b, a, c) for b, (child, (a, c)) in rt.PRIMARY.items()}
+    pairs["hip width"] = ("left_hip", "right_hip", "UpperLeg_R", "UpperLeg_L")
+    pairs["shoulder width"] = ("left_shoulder", "right_shoulder", "UpperArm_R", "UpperArm_L")
+    pairs["pelvis -> neck"] = ("neck", "pelvis", "Hips", "Neck")
+    out = {}
+    for name, (bc, bp, sa, sc) in pairs.items():
+        ls = float(np.median(np.linalg.norm(src.p(sc) - src.p(sa), axis=-1))) * 0.01 * scale
+        out[name] = {"source": round(ls, 3), "body": round(float(np.linalg.norm(rest[j[bc]] - rest[j[bp]])), 3)}
+    return out
+
+
 def plan_takes(clips: list[Clip]) -> tuple[list[list[Clip]], list[dict]]:
     """Group clips into blocks of joined clips; return the blocks and every candidate junction."""
     groups: dict[tuple, list[Clip]] = defaultdict(list)
@@ -157,6 +173,7 @@ def build(data: Path, out: Path, body_path: Path, reports: Path | None) -> dict:
              f"({time.time() - t0:.0f} s)")
     clips.sort(key=lambda c: c.name)
     cal, cal_info = calibrate([c for c in clips if c.dataset == 1])
+    bones = bone_lengths(next(c for c in clips if c.dataset == 1), rest)
     _log("calibrated limb twist axes on dataset 1")
     blocks, cands = plan_takes(clips)
     _log(f"{len(blocks)} blocks from {len(clips)} clips; {sum(c['joined'] for c in cands)} junctions joined")
@@ -217,7 +234,7 @@ def build(data: Path, out: Path, body_path: Path, reports: Path | None) -> dict:
             "frame_dim": frame_mod.FRAME_DIM, "frames": int(motion.shape[0]),
             "body": {"file": str(body_path.relative_to(REPO)) if body_path.is_relative_to(REPO) else str(body_path),
                      "sha256": body_sha, "name": body.name},
-            "archives": archive_info, "calibration": cal_info,
+            "archives": archive_info, "calibration": cal_info, "bone_lengths": bones,
             "thresholds": {"join_root_cm": junctions.JOIN_ROOT_CM, "join_pose_cm": junctions.JOIN_POSE_CM,
                            "rest_speed_m_s": phases.REST_SPEED, "rest_smooth": phases.SMOOTH,
                            "min_rest": phases.MIN_REST, "min_action": phases.MIN_ACTION,

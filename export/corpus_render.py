@@ -35,15 +35,16 @@ def render_clip(title: str, frames: np.ndarray, source: np.ndarray, body, out: P
     from .kinematics import skin_frames
     from .retarget import SOURCE_JOINTS
 
-    rng = np.random.default_rng(0)
-    vid = np.sort(rng.choice(body.positions.shape[0], size=min(2500, body.positions.shape[0]), replace=False))
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
     joints, verts = skin_frames(np.asarray(frames[picks], np.float64), body.rest_joints.astype(np.float64), PARENTS,
                                 body.positions.astype(np.float64), body.skin_indices.astype(np.int64),
-                                body.skin_weights.astype(np.float64), vid)
+                                body.skin_weights.astype(np.float64))
+    faces = body.faces.astype(np.int64)
     joints, verts = joints.numpy(), verts.numpy()
     g = frame_mod.global_rotation(np.asarray(frames, np.float64)).numpy()  # (F, 3, 3)
     n = len(picks)
-    fig = plt.figure(figsize=(3.2 * (n + 1), 4.2))
+    fig = plt.figure(figsize=(4.2 * (n + 1), 5.0))
     for k, f in enumerate(picks):
         ax = fig.add_subplot(1, n + 1, k + 1, projection="3d")
         right = g[f] @ np.array([-1.0, 0.0, 0.0])  # the body's right side (body -x)
@@ -51,10 +52,15 @@ def render_clip(title: str, frames: np.ndarray, source: np.ndarray, body, out: P
         right = right / max(np.linalg.norm(right), 1e-9) * 0.9
         c = joints[k, 0]
         v = verts[k]
-        ax.scatter(v[:, 0], v[:, 1], v[:, 2], s=0.3, c="0.6", alpha=0.5)
+        tri = v[faces]  # (F, 3 corners, 3)
+        nrm = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        nrm /= np.maximum(np.linalg.norm(nrm, axis=-1, keepdims=True), 1e-12)
+        shade = 0.35 + 0.6 * np.clip(nrm @ np.array([0.3, -0.5, 0.8]), 0, 1)
+        ax.add_collection3d(Poly3DCollection(tri, facecolors=np.repeat(shade[:, None], 3, 1), linewidths=0,
+                                             alpha=0.35))
         for j, p in enumerate(PARENTS):
             if p >= 0 and j < 22:
-                ax.plot(*zip(joints[k, p], joints[k, j]), c="tab:blue", lw=1.5)
+                ax.plot(*zip(joints[k, p], joints[k, j]), c="tab:blue", lw=2)
         s = source[f] + right
         for a, b in SOURCE_BONES:
             ia, ib = SOURCE_JOINTS.index(a), SOURCE_JOINTS.index(b)
@@ -73,12 +79,20 @@ def render_clip(title: str, frames: np.ndarray, source: np.ndarray, body, out: P
         ax.tick_params(labelsize=5)
     ax = fig.add_subplot(1, n + 1, n + 1)
     tr = frames[:, 312:315]
+    lo, hi = tr[:, :2].min(0), tr[:, :2].max(0)
+    c2, r2 = (lo + hi) / 2, max(0.6, float((hi - lo).max()) / 2 + 0.3)
     ax.plot(tr[:, 0], tr[:, 1], c="k", lw=1)
     for f in range(0, len(frames), 10):
         fwd = g[f] @ np.array([0.0, 0.0, 1.0])
-        ax.arrow(tr[f, 0], tr[f, 1], 0.15 * fwd[0], 0.15 * fwd[1], head_width=0.04, color="tab:blue")
+        ax.arrow(tr[f, 0], tr[f, 1], 0.12 * r2 * fwd[0], 0.12 * r2 * fwd[1], head_width=0.03 * r2,
+                 color="tab:blue")
+    ax.set_xlim(c2[0] - r2, c2[0] + r2)
+    ax.set_ylim(c2[1] - r2, c2[1] + r2)
     ax.set_aspect("equal")
-    ax.set_title("top view: pelvis path, facing", fontsize=8)
+    ax.plot(*tr[0, :2], "go")
+    ax.set_xlabel("x (m)", fontsize=7)
+    ax.set_ylabel("y (m)", fontsize=7)
+    ax.set_title("top view: pelvis path (start green), facing", fontsize=8)
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
