@@ -11,7 +11,7 @@
 import fs from 'node:fs';
 import { spawnSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
-import { stepFeeds, timeRuns } from './page/step.mjs';
+import { stepFeeds, timeInterleaved } from './page/step.mjs';
 
 async function benchProcess(runtime, threads, job) {
   const rows = [], notes = [];
@@ -26,20 +26,22 @@ async function benchProcess(runtime, threads, job) {
     options = { executionProviders: ['cpu'], graphOptimizationLevel: 'all', intraOpNumThreads: threads, interOpNumThreads: 1 };
     name = 'ort-node-native';
   }
+  const items = [];
   for (const [key, file] of Object.entries(job.files)) {
     const [kind, ...rest] = key.split('.');
     const bytes = new Uint8Array(fs.readFileSync(file));
     for (const batch of job.batches) {
       try {
-        const s = await ort.InferenceSession.create(bytes, options);
-        const r = await timeRuns(s, stepFeeds(ort, job.manifest, kind, batch), { reps: job.reps, warmup: job.warmup });
-        await s.release();
-        rows.push({ runtime: name, model: kind, variant: rest.join('.'), batch, threads, ...r });
+        const session = await ort.InferenceSession.create(bytes, options);
+        items.push({ key, kind, variant: rest.join('.'), batch, session, feeds: stepFeeds(ort, job.manifest, kind, batch) });
       } catch (e) {
         notes.push(`${name} ${key} b${batch} t${threads}: ${e.message}`);
       }
     }
   }
+  const stats = await timeInterleaved(items, { reps: job.reps, warmup: job.warmup });
+  items.forEach((it, k) => rows.push({ runtime: name, model: it.kind, variant: it.variant, batch: it.batch, threads, ...stats[k] }));
+  for (const it of items) await it.session.release();
   const versions = { node: process.version, [runtime === 'web' ? 'onnxruntime-web' : 'onnxruntime-node']: ort.env?.versions?.[runtime === 'web' ? 'web' : 'node'] ?? null };
   return { rows, notes, versions, max_rss_bytes: process.resourceUsage().maxRSS * 1024 };
 }

@@ -92,15 +92,18 @@ def torch_model(manifest: dict, kind: str, ckpt: str | None):
     return model, "random (manifest architecture)"
 
 
-def timed(fn, warmup: int, reps: int) -> dict:
-    for _ in range(warmup):
-        fn()
-    ts = []
+def timed_interleaved(fns: list, warmup: int, reps: int) -> list[dict]:
+    """Warm up each fn, then `reps` rounds running every fn once (load changes hit all alike)."""
+    for fn in fns:
+        for _ in range(warmup):
+            fn()
+    ts = [[] for _ in fns]
     for _ in range(reps):
-        t0 = time.perf_counter()
-        fn()
-        ts.append((time.perf_counter() - t0) * 1e3)
-    return {"median_ms": statistics.median(ts), "min_ms": min(ts), "max_ms": max(ts), "reps": reps}
+        for i, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            fn()
+            ts[i].append((time.perf_counter() - t0) * 1e3)
+    return [{"median_ms": statistics.median(t), "min_ms": min(t), "max_ms": max(t), "reps": reps} for t in ts]
 
 
 def ort_session(path: str, threads: int):
@@ -163,16 +166,18 @@ def main(argv=None) -> None:
                 info["flops"].setdefault(f"{kind}.{v}.b{b}", flops.count(p, feeds)["total"])
             for th in threads:
                 torch.set_num_threads(th)
+                jobs = []  # (row, fn)
                 for name, m in (("plain", model), ("fast", fast)):
-                    with torch.no_grad():
-                        r = timed(lambda m=m: m.sample(*[tfeeds[n] for n in names]), args.warmup, args.reps)
-                    rows.append({"runtime": "pytorch-eager", "model": kind, "variant": name, "batch": b,
-                                 "threads": th, **r})
+                    def run_torch(m=m):
+                        with torch.no_grad():
+                            m.sample(*[tfeeds[n] for n in names])
+                    jobs.append(({"runtime": "pytorch-eager", "variant": name}, run_torch))
                 for v, p in variants.items():
                     s = ort_session(p, th)
-                    r = timed(lambda s=s: s.run(None, feeds), args.warmup, args.reps)
-                    rows.append({"runtime": "onnxruntime-python", "model": kind, "variant": v, "batch": b,
-                                 "threads": th, **r})
+                    jobs.append(({"runtime": "onnxruntime-python", "variant": v}, lambda s=s: s.run(None, feeds)))
+                stats = timed_interleaved([fn for _, fn in jobs], args.warmup, args.reps)
+                for (row, _), st in zip(jobs, stats):
+                    rows.append({**row, "model": kind, "batch": b, "threads": th, **st})
     torch.set_num_threads(1)
     info["sgemm_peak"] = {"1024": flops.sgemm_peak(1024), "model_ff": flops.sgemm_peak(
         m=W, k=int(model_entry(manifest, "macvae")["config"]["d_model"]),

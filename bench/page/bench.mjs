@@ -6,7 +6,7 @@
  * cfg: { manifest, files: {"<kind>.<variant>": url}, plan: [{key, batch, threads (a number or
  *        'default')}], reps, warmup }.
  */
-import { stepFeeds, timeRuns } from './step.mjs';
+import { stepFeeds, timeInterleaved, timeRuns } from './step.mjs';
 import { measurePeak } from '../wasm_peak/peak.mjs';
 
 async function fetchBytes(url) {
@@ -45,19 +45,23 @@ export async function runBench(cfg) {
   ort.env.wasm.wasmPaths = '/ort/';
   ort.env.wasm.proxy = false;
   env.ort = ort.env.versions?.web;
+  const threadsOf = (item) => (item.threads === 'default' ? defaultThreads : item.threads);
+  const th = Math.max(...cfg.plan.map(threadsOf)); // one page = one thread count (fixed at WASM init)
+  ort.env.wasm.numThreads = th;
+  const items = [];
   for (const item of cfg.plan) {
-    const [kind, ...rest] = item.key.split('.');
-    const variant = rest.join('.');
-    const th = item.threads === 'default' ? defaultThreads : item.threads;
     if (th > 1 && !self.crossOriginIsolated) { notes.push(`${item.key} threads ${th}: page not cross-origin isolated`); continue; }
-    ort.env.wasm.numThreads = th;
+    const [kind, ...rest] = item.key.split('.');
     try {
-      const r = await timeOne(ort, files[item.key].slice(), 'wasm', cfg.manifest, kind, item.batch, cfg.reps, cfg.warmup);
-      rows.push({ runtime: 'ort-web-wasm-chromium', model: kind, variant, batch: item.batch, threads: th, page_default: item.threads === 'default', ...r });
+      const session = await ort.InferenceSession.create(files[item.key].slice(), { executionProviders: ['wasm'], graphOptimizationLevel: 'all' });
+      items.push({ item, kind, variant: rest.join('.'), session, feeds: stepFeeds(ort, cfg.manifest, kind, item.batch) });
     } catch (e) {
       notes.push(`wasm ${item.key} b${item.batch} t${th}: ${e.message}`);
     }
   }
+  const stats = await timeInterleaved(items, { reps: cfg.reps, warmup: cfg.warmup });
+  items.forEach((it, k) => rows.push({ runtime: 'ort-web-wasm-chromium', model: it.kind, variant: it.variant, batch: it.item.batch, threads: th, page_default: it.item.threads === 'default', ...stats[k] }));
+  for (const it of items) await it.session.release();
   const wasm_peak = { simd128_muladd: await measurePeak(), relaxed_madd: await measurePeak({ fma: true }) };
   let memory = null;
   try {

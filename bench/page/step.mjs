@@ -65,3 +65,24 @@ export async function timeRuns(session, feeds, { warmup = 3, reps = 20, now = ()
   const med = ts.length % 2 ? ts[ts.length >> 1] : (ts[ts.length / 2 - 1] + ts[ts.length / 2]) / 2;
   return { median_ms: med, min_ms: ts[0], max_ms: ts[ts.length - 1], reps };
 }
+
+/**
+ * Interleaved timing of several sessions: warm-up each, then `reps` rounds that run every item once
+ * (so a change in machine load hits all items alike). items: [{session, feeds}] -> stats per item.
+ */
+export async function timeInterleaved(items, { warmup = 3, reps = 20, now = () => performance.now() } = {}) {
+  for (const it of items) for (let i = 0; i < warmup; i++) await it.session.run(it.feeds);
+  const ts = items.map(() => []);
+  for (let r = 0; r < reps; r++) {
+    for (let k = 0; k < items.length; k++) {
+      const t0 = now();
+      await items[k].session.run(items[k].feeds);
+      ts[k].push(now() - t0);
+    }
+  }
+  return ts.map((t) => {
+    t.sort((a, b) => a - b);
+    const med = t.length % 2 ? t[t.length >> 1] : (t[t.length / 2 - 1] + t[t.length / 2]) / 2;
+    return { median_ms: med, min_ms: t[0], max_ms: t[t.length - 1], reps };
+  });
+}

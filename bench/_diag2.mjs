@@ -1,0 +1,26 @@
+import { startServer, withBrowser } from './chromium.mjs';
+import { buildApp } from './firstFrame.mjs';
+import fs from 'node:fs';
+const dir = buildApp(process.cwd());
+const server = await startServer({ roots: { '/': dir } });
+const hash = process.argv[2];
+await withBrowser(async (browser) => {
+  const ctx = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+  const page = await ctx.newPage();
+  const cdp = await ctx.newCDPSession(page);
+  await cdp.send('Profiler.enable');
+  await cdp.send('Profiler.setSamplingInterval', { interval: 1000 });
+  await cdp.send('Profiler.start');
+  const t0 = Date.now();
+  await page.goto(server.url + '/' + hash, { waitUntil: 'commit' });
+  await page.waitForFunction(() => window.__multiact && window.__multiact.numFrames() > 0, null, { timeout: 120000, polling: 50 });
+  console.log('first frames after', Date.now() - t0, 'ms (wall, node side)');
+  const { profile } = await cdp.send('Profiler.stop');
+  const self = new Map();
+  const byId = new Map(profile.nodes.map((n) => [n.id, n]));
+  const dt = profile.timeDeltas; 
+  profile.samples.forEach((id, i) => { const n = byId.get(id); const k = `${n.callFrame.functionName || '(anon)'} ${n.callFrame.url.split('/').pop()}:${n.callFrame.lineNumber}`; self.set(k, (self.get(k) || 0) + (dt[i] || 0)); });
+  console.log([...self.entries()].sort((a, b) => b[1] - a[1]).slice(0, 25).map(([k, v]) => `${(v / 1e3).toFixed(0)} ms ${k}`).join('\n'));
+});
+await server.close();
+fs.rmSync(dir, { recursive: true, force: true });
