@@ -43,7 +43,7 @@ def resample_rotations(mats: np.ndarray, times: np.ndarray) -> np.ndarray:
     i0, i1, w = _brackets(times, mats.shape[0])
     q = rot.matrix_to_quaternion(np.ascontiguousarray(mats, dtype=np.float64))  # (F, ..., 4)
     w = np.broadcast_to(w.reshape((-1,) + (1,) * (q.ndim - 2)), (len(times),) + q.shape[1:-1])
-    out = rot.quaternion_slerp(q[i0], q[i1], np.ascontiguousarray(w))  # (K, ..., 4)
+    out = rot.quaternion_slerp(q[i0], q[i1], np.array(w))  # (K, ..., 4)
     return rot.quaternion_to_matrix(out)
 
 
