@@ -24,6 +24,7 @@ import { ScrubBar } from './ScrubBar';
 import { StatusLine } from './StatusLine';
 import { TimelineView } from './TimelineView';
 import { Toolbar } from './Toolbar';
+import type { ModelSource } from '../core/modelRegistry';
 
 export interface AppElements {
   stage: HTMLElement;
@@ -43,6 +44,10 @@ export interface AppOptions {
   prefer: BackendPreference;
   /** The body the page loads (with its bytes, checked against the manifest); null if it failed. */
   body: Promise<{ body: Body; bytes: Uint8Array } | null>;
+  /** Where the bundle's files come from (ModelPicker); default: the folder `bundleUrl`. */
+  source?: Promise<ModelSource>;
+  /** Start from this timeline (re-mounted on another model), reconciled with the new manifest. */
+  initialTimeline?: Timeline;
 }
 
 interface Alternatives {
@@ -87,8 +92,29 @@ export class App {
     this.status = new StatusLine(opts.els.status);
   }
 
+  private source: ModelSource | null = null;
+  private readonly cleanups: (() => void)[] = [];
+
   private url(file: string): string {
+    if (this.source) return this.source.resolve(file);
     return new URL(file, new URL(this.opts.bundleUrl, this.win.location.href)).href;
+  }
+
+  private listen<K extends keyof WindowEventMap>(type: K, fn: (ev: WindowEventMap[K]) => void): void {
+    this.win.addEventListener(type, fn);
+    this.cleanups.push(() => this.win.removeEventListener(type, fn));
+  }
+
+  /** Stops the generator and removes the app's views and listeners (before re-mounting on another model). */
+  dispose(): void {
+    this.autosave.saveNow(this.timeline);
+    for (const f of this.cleanups.splice(0)) f();
+    this.client?.dispose();
+    this.client = null;
+    this.loop = null;
+    this.manifest = null;
+    for (const e of [this.els.palette, this.els.timeline, this.els.inspector, this.els.toolbar, this.els.status]) e.replaceChildren();
+    this.els.now.textContent = '';
   }
 
   private async fetchBytes(file: string, what: string): Promise<Uint8Array> {
@@ -108,10 +134,11 @@ export class App {
     this.status.info('Loading the model bundle\u2026');
     let m: Manifest;
     try {
+      if (this.opts.source) this.source = await this.opts.source;
       const text = new TextDecoder().decode(await this.fetchBytes('manifest.json', 'model manifest'));
       m = parseManifest(text);
     } catch (e) {
-      this.status.error(`Could not load the model bundle (${this.opts.bundleUrl}manifest.json)`, [(e as Error).message],
+      this.status.error(`Could not load the model bundle (${this.source?.describe ?? this.opts.bundleUrl}manifest.json)`, [(e as Error).message],
         'Your timeline is kept (in this link and in this browser); reload once the bundle is fixed.');
       return;
     }
@@ -123,7 +150,7 @@ export class App {
     this.startGenerator(m);
     this.render();
     if (problems.length) this.status.notice('Some of the saved or shared timeline could not be used', problems);
-    this.win.addEventListener('hashchange', () => this.onHashChange());
+    this.listen('hashchange', () => this.onHashChange());
     if (this.opts.embed) {
       this.embedApi = new EmbedApi(this.win, {
         play: () => this.viewer.play(),
@@ -147,6 +174,11 @@ export class App {
   }
 
   private initialTimeline(m: Manifest): string[] {
+    if (this.opts.initialTimeline) {
+      const r = timelineFromUnknownSafe(this.opts.initialTimeline, m);
+      this.timeline = r.timeline;
+      return r.problems;
+    }
     const hash = this.win.location.hash;
     if (hash && hash !== '#') {
       const r = decodeShareLink(hash, m);
@@ -194,9 +226,9 @@ export class App {
       clear: () => this.edit({ kind: 'replace', timeline: emptyTimeline(m.id) }),
       exportAs: (kind) => void this.exportAs(kind),
     });
-    this.win.addEventListener('keydown', (ev) => this.onKey(ev));
-    this.win.addEventListener('resize', () => this.render());
-    this.viewer.on('frame', (d) => this.onFrame(d.frame));
+    this.listen('keydown', (ev) => this.onKey(ev));
+    this.listen('resize', () => this.render());
+    this.cleanups.push(this.viewer.on('frame', (d) => this.onFrame(d.frame)));
   }
 
   /** Checks the body that the page loaded against the manifest (a mismatch is reported, not fatal). */
