@@ -220,7 +220,11 @@ def write_dev_bundle(out_dir: str, body_path: str) -> dict:
 
 
 def write_bundle(out_dir: str, macvae_ckpt: str, actor_ckpt: str, stats: BundleStats, body_path: str,
-                 fixtures_dir: str | None, bundle_id: str) -> dict:
+                 fixtures_dir: str | None, bundle_id: str, fast: bool = True) -> dict:
+    """Export both checkpoints, write the manifest and the parity fixtures.
+
+    fast: export the exact fast decoder form (export/fast_attention.py, same weights); parity and the
+    fixtures are always taken against the PLAIN PyTorch model."""
     from .models import load_checkpoint
     os.makedirs(out_dir, exist_ok=True)
     entries, loaded = [], []
@@ -229,11 +233,16 @@ def write_bundle(out_dir: str, macvae_ckpt: str, actor_ckpt: str, stats: BundleS
         if cfg.kind != kind:
             raise ValueError(f"bundle: {ckpt} holds a {cfg.kind} model, expected {kind}")
         path = os.path.join(out_dir, f"{kind}.onnx")
-        onnx_export.export(model, path)
-        err = onnx_export.parity(model, path)
+        graph = model
+        if fast:
+            from .fast_attention import fast_model
+            graph = fast_model(model).eval()
+        onnx_export.export(graph, path)
+        err = onnx_export.parity(model, path, batches=(1, 3, 1, 3))
         if err > 1e-4:
             raise RuntimeError(f"bundle: {kind} ONNX differs from PyTorch by {err}")
-        print(f"{path}: {os.path.getsize(path)} bytes, parity {err:.2e}")
+        print(f"{path}: {os.path.getsize(path)} bytes, {'fast' if fast else 'plain'} graph, "
+              f"parity vs plain PyTorch {err:.2e} (batches 1, 3, 1, 3)")
         entries.append((path, cfg, f"{kind}.onnx"))
         loaded.append((kind, model, path))
     body_in_bundle = os.path.join(out_dir, "body.bin")
@@ -260,6 +269,7 @@ def main(argv=None) -> None:
     ap.add_argument("--out", default="public/models")
     ap.add_argument("--fixtures", default="tests/fixtures")
     ap.add_argument("--id", default="bandai-namco-default")
+    ap.add_argument("--plain", action="store_true", help="export the plain decoder instead of the fast form")
     args = ap.parse_args(argv)
     if args.dev:
         m = write_dev_bundle(args.dev, args.body)
@@ -268,7 +278,8 @@ def main(argv=None) -> None:
     if not (args.macvae and args.actor):
         ap.error("--macvae and --actor checkpoints are required (or --dev DIR)")
     stats = bundle_stats(args.corpus)
-    m = write_bundle(args.out, args.macvae, args.actor, stats, args.body, args.fixtures, args.id)
+    m = write_bundle(args.out, args.macvae, args.actor, stats, args.body, args.fixtures, args.id,
+                     fast=not args.plain)
     print(f"wrote {os.path.join(args.out, 'manifest.json')} with {len(m['labels'])} labels, "
           f"{len(m['pairs_seen'])} pairs, models {[e['file'] for e in m['models']]}")
 
