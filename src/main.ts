@@ -11,6 +11,9 @@ import type { Body } from './core/body';
 import type { Motion } from './core/motion';
 import { resampleMotion } from './core/resample';
 import { App } from './app/App';
+import { chooseStartModel, ModelPicker, type LocalPick } from './app/ModelPicker';
+import { SmplhLoader } from './app/SmplhLoader';
+import { encodeShareLink } from './core/shareLink';
 import type { BackendPreference } from './worker/protocol';
 import { FileDrop } from './viewer/FileDrop';
 import { PlayerControls } from './viewer/PlayerControls';
@@ -73,35 +76,85 @@ for (const type of ['dragover', 'drop']) window.addEventListener(type, (e) => e.
 let resolveBody: (b: { body: Body; bytes: Uint8Array } | null) => void = () => {};
 const bodyLoaded = new Promise<{ body: Body; bytes: Uint8Array } | null>((r) => { resolveBody = r; });
 
+/** `?model=` (or a share link's model id) picks the model folder; checked before the app starts. */
+const choice = chooseStartModel(window);
+/** The body the page loaded (the bundle's, or the CC0 body when the bundle brings none). */
+let defaultBody: Body | null = null;
+
 async function start(): Promise<void> {
   let body;
   let bytes: Uint8Array;
+  const c = await choice;
+  // A folder with its own body asset uses it; a body-null folder (official) gets the CC0 body meanwhile.
+  const bodyUrl = c.manifest?.body ? c.source.resolve(c.manifest.body.file) : BODY_URL;
   try {
-    bytes = await fetchBytes(BODY_URL);
+    bytes = await fetchBytes(bodyUrl);
     body = parseBodyAsset(bytes);
   } catch (err) {
     resolveBody(null);
-    setStatus(`Could not load the body (${BODY_URL}): ${describe(err)}`, 'error');
+    setStatus(`Could not load the body (${bodyUrl}): ${describe(err)}`, 'error');
     throw err;
   }
   viewer.setBody(body);
+  defaultBody = body;
   resolveBody({ body, bytes });
-  setStatus(`Body "${body.name}" (${body.positions.length / 3} vertices) in its rest pose. Drop an AMASS .npz on the view, or open one, to play it.`);
+  const fell = c.problems.length ? `${c.problems.join('; ')}. ` : '';
+  setStatus(`${fell}Body "${body.name}" (${body.positions.length / 3} vertices) in its rest pose. Drop an AMASS .npz on the view, or open one, to play it.`, fell ? 'error' : 'info');
+  await smplh?.restore();
   const motionUrl = params.get('motion');
   if (motionUrl) {
     try { playNpz(await fetchBytes(motionUrl), motionUrl); } catch (err) { setStatus(`Could not play ${motionUrl}: ${describe(err)}`, 'error'); }
   }
 }
 
-const app = new App({
-  viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded,
-  els: {
-    stage, palette: byId('palette'), timeline: byId('timeline'), inspector: byId('inspector'),
-    toolbar: byId('toolbar'), status: byId('gen-status'), now: byId('now'),
-  },
+const els = {
+  stage, palette: byId('palette'), timeline: byId('timeline'), inspector: byId('inspector'),
+  toolbar: byId('toolbar'), status: byId('gen-status'), now: byId('now'),
+};
+let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, source: choice.then((c) => c.source) });
+
+// The model and body bar (not in the embed widget): model picker, "Load SMPL-H".
+const bar = document.createElement('div');
+bar.className = 'model-bar';
+const modelSlot = document.createElement('div');
+bar.append(modelSlot);
+if (!embed) document.querySelector('.topbar')?.after(bar);
+const smplh = embed ? null : new SmplhLoader(bar, {
+  setBody: (b) => { viewer.setBody(b); app.body = b; },
+  fallbackBody: () => defaultBody,
 });
+let picker: ModelPicker | null = null;
+
+/** After an app (re)start: ask for SMPL-H where the bundle brings no body; credit the model. */
+function afterStart(): void {
+  const m = app.manifest;
+  if (!m) return;
+  smplh?.setNeeded(m.body === null, m.id);
+  if (smplh?.current) app.body = smplh.current;
+  const credit = document.getElementById('model-credit');
+  if (credit) credit.textContent = m.body === null || m.attribution.includes('MultiAct_RELEASE') ? `Model "${m.id}": ${m.attribution}` : '';
+}
+
+/** Re-mounts the app on the user's local model files, keeping the timeline (as far as its labels exist). */
+function openLocal(pick: LocalPick): void {
+  const keep = app.timeline;
+  app.dispose();
+  app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: Promise.resolve(null), els, source: Promise.resolve(pick.source), initialTimeline: keep });
+  app.body = smplh?.current ?? viewer.body;
+  appReady = app.start().then(afterStart);
+}
+
 const ready = start();
-const appReady = app.start();
+let appReady = app.start().then(afterStart);
+void choice.then((c) => {
+  if (c.problems.length) setStatus(`${c.problems.join('; ')}.`, 'error');
+  if (embed) return;
+  picker = new ModelPicker(modelSlot, {
+    shareFragment: () => encodeShareLink(app.timeline),
+    openLocal,
+    navigate: (url) => window.location.assign(url),
+  }, c);
+});
 
 /** Debug hook for the end-to-end tests (and curious users in the console). */
 declare global {
@@ -124,14 +177,19 @@ declare global {
       bodyScreenBox(): { x: number; y: number; width: number; height: number } | null;
       setBodyVisible(visible: boolean): void;
       view(dir: 'front' | 'side' | 'three-quarter'): void;
+      bodyVertices(): number;
+      bodyName(): string;
+      modelId(): string | null;
+      smplhMessage(): { text: string; error: boolean };
+      modelMessage(): { text: string; error: boolean };
     };
   }
 }
 window.__multiact = {
   ready,
-  appReady,
+  get appReady() { return appReady; },
   viewer,
-  app,
+  get app() { return app; },
   frame: () => viewer.frame,
   numFrames: () => viewer.numFrames,
   playing: () => viewer.playing,
@@ -145,6 +203,11 @@ window.__multiact = {
   bodyScreenBox: () => viewer.bodyScreenBox(),
   setBodyVisible: (v) => { viewer.bodyVisible = v; },
   view: (dir) => viewer.view(dir),
+  bodyVertices: () => (viewer.body ? viewer.body.positions.length / 3 : 0),
+  bodyName: () => viewer.body?.name ?? '',
+  modelId: () => app.manifest?.id ?? null,
+  smplhMessage: () => ({ text: smplh?.lastMessage ?? '', error: smplh?.lastError ?? false }),
+  modelMessage: () => ({ text: picker?.lastMessage ?? '', error: picker?.lastError ?? false }),
 };
 
 if (import.meta.hot) import.meta.hot.dispose(() => { drop.dispose(); controls.dispose(); viewer.dispose(); app.client?.dispose(); });
