@@ -67,6 +67,7 @@ class EvalData:
     # (split, mirrored) -> list of (L_i, 315) motions, or a callable returning an iterable of them
     segment_frames: dict[tuple[str, bool], object] = field(default_factory=dict)
     segment_labels: dict[tuple[str, bool], np.ndarray] = field(default_factory=dict)
+    segment_styles: dict[tuple[str, bool], np.ndarray] = field(default_factory=dict)
     source: str = ""
 
     def joints(self, motions: list[np.ndarray], max_len: int | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -162,12 +163,13 @@ def load_eval_data(corpus: str | Path | None = None, body: str | Path | None = N
                             ("prev_action", w.label_p), ("action", w.label_c), ("style", w.style)):
                 cols[name][k] = v
         windows[split] = Windows(frames, **cols)
-    seg_frames, seg_labels = {}, {}
+    seg_frames, seg_labels, seg_styles = {}, {}, {}
     for split in corpus_data.SPLITS:
         for mirrored in (False, True):
             idx = c.segment_indices(split, mirrored=mirrored)
             seg_frames[(split, mirrored)] = (lambda idx=idx: (c.segment(i, segment_max).motion for i in idx))
             seg_labels[(split, mirrored)] = np.array([c.label_id(c.segments[i]["label"]) for i in idx], np.int64)
+            seg_styles[(split, mirrored)] = np.array([c.style_id(c.segments[i]["style"]) for i in idx], np.int64)
     source = f"{c.path} (body sha256 {info_sha})"
     return EvalData(list(c.labels), np.asarray(b.rest_joints, np.float32), list(b.parents), windows,
-                    seg_frames, seg_labels, source)
+                    seg_frames, seg_labels, seg_styles, source)

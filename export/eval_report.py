@@ -182,6 +182,11 @@ def write_report(res: dict, out: str | Path) -> None:
     lines += ["", "## Action (S_c)", "", "MACVAE variants get the real S_p of test windows; ACTOR generates one action.",
               "foot_height / penetration: mean over frames of the lowest foot joint's height above z = 0 / depth below it (m).", ""]
     lines += _table(res, "action", ACTION_ROWS, ACTION_METRICS)
+    if any(k.startswith("action_segments.") for k in res):
+        lines += ["", "### Action on all real single-action segments (supplement)", "",
+                  "The test split holds few windows; here every real test segment (cropped to the recognizer's "
+                  "120 frames) is a sample, and ACTOR generates each one's label and length.", ""]
+        lines += _table(res, "action_segments", ("real_train", "real_test", "actor"), ACTION_METRICS)
     lines += ["", "## Transition", "", "FID on the transition frames only (vs real train / test transitions); "
               "jerk (m/s³) of the 22 body joints over every third-difference stencil touching a transition frame: "
               "peak and area (m/s²).", ""]
@@ -205,3 +210,33 @@ def write_report(res: dict, out: str | Path) -> None:
     if meta.get("notes"):
         lines += ["## Notes", ""] + [f"- {n}" for n in meta["notes"]] + [""]
     (out / "eval.md").write_text("\n".join(lines) + "\n")
+
+
+def checks(res: dict) -> dict:
+    """The issue's three checks, each {pass, value, threshold, text} (absent inputs -> pass None)."""
+    def get(key, i=None):
+        v = res.get(key)
+        if v is None:
+            return None
+        v = v[i] if i is not None else v
+        return None if v is None else v[0]
+
+    out = {}
+    m, a = get("transition.macvae.fid_test"), get("transition.actor_interp.fid_test")
+    out["transition_fid"] = _check(m, None if a is None else a / 3, "<=",
+                                   "MACVAE transition FID_test <= 1/3 of ACTOR + linear interpolation's")
+    m, r = get("action.macvae.top1"), get("action.real_test.top1")
+    out["action_top1"] = _check(m, None if r is None else 0.8 * r, ">=", "MACVAE top-1 >= 0.8 x real test top-1")
+    lt = res.get("long_term.macvae.top1")
+    s2 = get("long_term.macvae.top1", 1) if lt and len(lt) > 1 else None
+    sl = get("long_term.macvae.top1", len(lt) - 1) if lt else None
+    out["long_term_top1"] = _check(sl, None if s2 is None else 0.8 * s2, ">=",
+                                   f"long-term top-1 at step {len(lt) if lt else '?'} >= 0.8 x step 2's")
+    return out
+
+
+def _check(value, threshold, op, text) -> dict:
+    if value is None or threshold is None:
+        return {"pass": None, "value": value, "threshold": threshold, "text": text}
+    ok = value <= threshold if op == "<=" else value >= threshold
+    return {"pass": bool(ok), "value": value, "threshold": threshold, "op": op, "text": text}

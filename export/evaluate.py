@@ -28,7 +28,7 @@ import torch
 
 from . import baselines, metrics
 from .eval_data import FOOT_JOINTS, EvalData, Windows
-from .rollout import macvae_step, multiact
+from .rollout import macvae_step
 
 MACVAE_METHODS = ("macvae", "macvae_zero_canon", "macvae_prevnet_all", "macvae_shared_latent")
 INTERP_METHODS = ("actor_interp", "actor_interp_aligned")
@@ -163,27 +163,50 @@ def _pair_counts(data: EvalData) -> list[list]:
     return [[data.labels[a], data.labels[b], n] for (a, b), n in sorted(pairs.items())]
 
 
-def label_walks(pairs: np.ndarray, n: int, steps: int, rng: np.random.Generator) -> np.ndarray:
-    """(n, steps) label sequences: random walks over the (prev, next) pairs seen in the test split."""
-    succ: dict[int, list[int]] = {}
-    for a, b in pairs:
-        succ.setdefault(int(a), []).append(int(b))
-    succ = {a: sorted(set(v)) for a, v in succ.items()}
-    if not succ:
-        raise ValueError("evaluate.label_walks: no label pairs")
-    starts = sorted(succ)
-    out = np.zeros((n, steps), np.int64)
-    for i in range(n):
-        cur = int(rng.choice(starts))
-        out[i, 0] = cur
-        for k in range(1, steps):
-            nxt = succ.get(cur)
-            cur = int(rng.choice(nxt)) if nxt else int(rng.choice(starts))  # dead end: restart
-            out[i, k] = cur
-    return out
+def segment_section(data: EvalData, rec: Recognize, actor, settings: Settings, rng: np.random.Generator,
+                    gen: torch.Generator, log=print) -> dict:
+    """Supplement to the action section on all real single-action segments (many more than the test
+    windows): real train / test segments and ACTOR generating each test segment's label and length.
+    Keys action_segments.<method>.<metric>."""
+    from .rollout import actor_step
+
+    t0 = time.time()
+    max_len = rec.max_len
+    seg = {s: data.segments(s, mirrored=False, max_len=max_len) for s in ("train", "test")}
+    real = {s: rec.model.predict(v.joints, v.lengths) for s, v in seg.items()}
+    foot = {s: np.array([metrics.foot_height(v.joints[i, :v.lengths[i]], FOOT_JOINTS) for i in range(len(v.lengths))])
+            for s, v in seg.items()}
+    styles = data.segment_styles.get(("test", False), np.zeros(len(seg["test"].lengths), np.int64))
+    per: dict[str, list[float]] = {}
+    for r in range(settings.reps):
+        tr, te = seg["train"].labels, seg["test"].labels
+        gen_idx = _capped(te, settings.cap_per_label, rng)
+        ref_tr = _capped(tr, settings.cap_per_label, rng)
+        ref_te = _capped(te, settings.cap_per_label, rng)
+        real_tr = _capped(tr, settings.cap_per_label, rng)
+        f_tr, f_te = real["train"][1][ref_tr], real["test"][1][ref_te]
+        rows = {"real_train": (real["train"][0][real_tr], real["train"][1][real_tr], tr[real_tr],
+                               foot["train"][real_tr].mean(0)),
+                "real_test": (real["test"][0][gen_idx], real["test"][1][gen_idx], te[gen_idx],
+                              foot["test"][gen_idx].mean(0))}
+        if actor is not None:
+            motions = []
+            for s in range(0, len(gen_idx), 256):
+                ii = gen_idx[s:s + 256]
+                motions += actor_step(actor, te[ii], seg["test"].lengths[ii], _style(actor, styles[ii]), gen)
+            lg, ft = rec(motions)
+            rows["actor"] = (lg, ft, te[gen_idx], np.array(_foot(data, motions)))
+        for name, (lg, ft, lab, fh) in rows.items():
+            for k, v in _action_row(lg, ft, lab, f_tr, f_te, rng, fh).items():
+                per.setdefault(f"action_segments.{name}.{k}", []).append(float(v))
+    log(f"evaluate: segment supplement ({len(seg['test'].lengths)} test segments) in {time.time() - t0:.0f}s")
+    return {k: metrics.mean_interval(v) for k, v in per.items()}
 
 
 def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print) -> dict:
+    from .eval_long_term import long_term
+    from .eval_report import checks
+
     """All three sections. models: name -> model for 'actor' and the MACVAE variants present."""
     t0 = time.time()
     rng = np.random.default_rng(settings.seed)
@@ -274,7 +297,9 @@ def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print)
              "samples make the covariance singular, so that FID is unreliable."
              for k, v in samples.items() if v <= fdim]
     results = {k: metrics.mean_interval(v) for k, v in per_rep.items()}
-    results.update(_long_term(data, rec, models, settings, rng, gen, real, log))
+    if data.segment_frames:
+        results.update(segment_section(data, rec, actor, settings, rng, gen, log))
+    results.update(long_term(data, rec, models, settings, rng, gen, real, log))
     long_reps = results.pop("_long_reps", 0)
     results["meta"] = {"settings": asdict(settings),
                        "reps_done": {"action_transition": reps_done, "long_term": long_reps},
@@ -287,87 +312,6 @@ def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print)
                        "jerk_curve_offset": -settings.jerk_context}
     results["checks"] = checks(results)
     return results
-
-
-def _long_term(data, rec, models, settings, rng, gen, real, log) -> dict:
-    test_w = data.windows["test"]
-    actor = models.get("actor")
-    if actor is None:
-        return {}
-    pairs = np.stack([test_w.prev_action, test_w.action], 1)
-    tl, al = data.mean_lengths("test")
-    methods = [m for m in LONG_TERM_METHODS if m in models or m in INTERP_METHODS]
-    steps = settings.long_steps
-    vals: dict[str, np.ndarray] = {}
-    t_sec = time.time()
-    for r in range(settings.reps):
-        tr = time.time()
-        labels = label_walks(pairs, settings.long_sequences, steps, rng)
-        ref = _capped(test_w.action, settings.cap_per_label, rng, test_w.trans_len > 0)
-        pos = {int(k): n for n, k in enumerate(real["test"]["t_index"])}
-        ft_ref = real["test"]["t_feats"][[pos[i] for i in ref]]
-        style = rng.choice(test_w.style, size=settings.long_sequences)  # one style per sequence
-        for name in methods:
-            if name in INTERP_METHODS:
-                seqs = baselines.interp_rollout(actor, labels, tl, al, gen, aligned=name == "actor_interp_aligned",
-                                                style=_style(actor, style))
-            else:
-                if getattr(models[name].config, "use_style", False) != getattr(actor.config, "use_style", False):
-                    raise ValueError(f"evaluate: {name} and actor disagree on use_style")
-                seqs = multiact(actor, models[name], labels, tl, al, gen, style=_style(actor, style))
-            for k in range(steps):
-                acts = [m.action(k) for m in seqs]
-                lg, _ = rec(acts)
-                h, p = _foot(data, acts)
-                row = {"top1": metrics.topk_accuracy(lg, labels[:, k], 1), "foot_height": h, "penetration": p,
-                       "transition_fid": np.nan}
-                if k > 0:
-                    trans = [m.transition(k) for m in seqs if len(m.transition(k))]
-                    if len(trans) >= 2:
-                        _, tf = rec(trans)
-                        row["transition_fid"] = metrics.fid(tf, ft_ref)
-                for key, v in row.items():
-                    vals.setdefault(f"long_term.{name}.{key}", np.full((settings.reps, steps), np.nan))[r, k] = v
-        log(f"evaluate: repetition {r + 1}/{settings.reps} long-term in {time.time() - tr:.0f}s")
-        if _out_of_time(settings, r, t_sec, 0.45):
-            log(f"evaluate: time budget: long-term stops after {r + 1} repetitions")
-            break
-    done = r + 1
-    out: dict = {"_long_reps": done}
-    for key, v in vals.items():
-        v = v[:done]
-        out[key] = [None if np.isnan(v[:, k]).any() else metrics.mean_interval(v[:, k]) for k in range(steps)]
-    return out
-
-
-def checks(res: dict) -> dict:
-    """The issue's three checks, each {pass, value, threshold, text} (absent inputs -> pass None)."""
-    def get(key, i=None):
-        v = res.get(key)
-        if v is None:
-            return None
-        v = v[i] if i is not None else v
-        return None if v is None else v[0]
-
-    out = {}
-    m, a = get("transition.macvae.fid_test"), get("transition.actor_interp.fid_test")
-    out["transition_fid"] = _check(m, None if a is None else a / 3, "<=",
-                                   "MACVAE transition FID_test <= 1/3 of ACTOR + linear interpolation's")
-    m, r = get("action.macvae.top1"), get("action.real_test.top1")
-    out["action_top1"] = _check(m, None if r is None else 0.8 * r, ">=", "MACVAE top-1 >= 0.8 x real test top-1")
-    lt = res.get("long_term.macvae.top1")
-    s2 = get("long_term.macvae.top1", 1) if lt and len(lt) > 1 else None
-    sl = get("long_term.macvae.top1", len(lt) - 1) if lt else None
-    out["long_term_top1"] = _check(sl, None if s2 is None else 0.8 * s2, ">=",
-                                   f"long-term top-1 at step {len(lt) if lt else '?'} >= 0.8 x step 2's")
-    return out
-
-
-def _check(value, threshold, op, text) -> dict:
-    if value is None or threshold is None:
-        return {"pass": None, "value": value, "threshold": threshold, "text": text}
-    ok = value <= threshold if op == "<=" else value >= threshold
-    return {"pass": bool(ok), "value": value, "threshold": threshold, "op": op, "text": text}
 
 
 def find_checkpoint(folder: Path) -> Path | None:

@@ -8,7 +8,8 @@ import torch
 from export import frame as frame_mod
 from export import rotations as rot
 from export.eval_data import EvalData, Windows
-from export.evaluate import QUICK, label_walks, run
+from export.eval_long_term import label_walks
+from export.evaluate import QUICK, run
 from export.eval_report import write_report
 from export.models import Actor, ActorConfig, MACVAE, MACVAEConfig
 from export.recognizer import ActionRecognizer, RecognizerConfig
@@ -65,7 +66,9 @@ def setup():
     torch.manual_seed(0)
     g = np.random.default_rng(0)
     wins = {"train": _windows(30, g), "val": _windows(12, g), "test": _windows(24, g)}
-    data = EvalData(LABELS, _rest(), list(PARENTS), wins)
+    segs = {(k, False): [w.part(i, "curr") for i in range(len(w))] for k, w in wins.items()}
+    seg_labels = {(k, False): w.action for k, w in wins.items()}
+    data = EvalData(LABELS, _rest(), list(PARENTS), wins, segs, seg_labels)
     rec = ActionRecognizer(RecognizerConfig(labels=LABELS, hidden=16, layers=1)).eval()
     mcfg = dict(labels=tuple(LABELS), d_model=16, n_heads=2, enc_layers=1, dec_layers=1, ff=32)
     models = {"actor": Actor(ActorConfig(labels=tuple(LABELS), d_model=16, n_heads=2, enc_layers=1, dec_layers=1, ff=32)).eval(),
@@ -97,6 +100,9 @@ def test_every_metric_is_a_triple_with_the_expected_keys(setup):
                 else:
                     assert _is_triple(t), (method, m, k)
     assert "macvae_prevnet_all" not in res["meta"]["methods"]  # absent checkpoints are left out
+    for method in ("real_train", "real_test", "actor"):
+        for m in ("fid_test", "top1", "diversity"):
+            assert _is_triple(res[f"action_segments.{method}.{m}"]), (method, m)
 
 
 def test_harness_separates_real_from_untrained_generators(setup):
