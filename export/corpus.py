@@ -183,6 +183,7 @@ def build(data: Path, out: Path, body_path: Path, reports: Path | None) -> dict:
     block_ids = [(f"{b[0].name}+{len(b)}", f"{b[0].dataset}:{b[0].content}") for b in blocks]
     split = _split_of(block_ids)
 
+    cand_of = {x["first"]: x for x in cands}
     motion_parts: list[np.ndarray] = []
     sequences: list[dict] = []
     clip_metrics: dict[str, dict] = {}
@@ -198,8 +199,9 @@ def build(data: Path, out: Path, body_path: Path, reports: Path | None) -> dict:
             m["frames"] = b - a
             clip_metrics[c.name] = m
         for (c1, c2), (a, _b) in zip(zip(block, block[1:]), ranges[1:]):
-            cand = next(x for x in cands if x["first"] == c1.name)
+            cand = cand_of[c1.name]
             junc.append({"frame": a, "root_cm": cand["root_cm"], "pose_cm": cand["pose_cm"]})
+        segs = phases.split_at_junctions(segs, [j["frame"] for j in junc])
         frames = frame_mod.pack(res.rotations, res.trans).numpy().astype(np.float32)  # (F, 315)
         for mirrored in (False, True):
             if mirrored:
@@ -266,10 +268,10 @@ def _windows(sequences: list[dict], labels: list[str], styles: list[str]) -> tup
     wins, singles = [], []
     for s in sequences:
         segs = [phases.Segment(x["start"], x["end"], x["label"]) for x in s["segments"]]
-        for w in win.sequence_windows(segs):
+        for w in win.sequence_windows(segs, junctions={j["frame"] for j in s["junctions"]}):
             inside = [j for j in s["junctions"] if w.start < j["frame"] < w.start + w.length]
             wins.append({"seq": s["id"], "start": w.start, "len_p": w.len_p, "len_t": w.len_t, "len_c": w.len_c,
-                         "label_p": w.label_p, "label_c": w.label_c, "style": s["style"],
+                         "label_p": w.label_p, "label_c": w.label_c, "style": s["style"], "kind": w.kind,
                          "gap_root_cm": max([j["root_cm"] for j in inside], default=0.0),
                          "gap_pose_cm": max([j["pose_cm"] for j in inside], default=0.0),
                          "split": s["split"], "mirrored": s["mirrored"], "dataset": s["dataset"]})

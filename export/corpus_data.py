@@ -105,16 +105,21 @@ class Corpus:
                 if (split is None or r["split"] == split) and (mirrored is None or r["mirrored"] == mirrored)]
 
     def window_indices(self, split: str | None = None, mirrored: bool | None = None,
-                       max_gap_cm: float | None = None) -> list[int]:
+                       max_gap_cm: float | None = None, kind: str | None = None) -> list[int]:
+        """kind: None (all), "phase" (label changes) or "junction" (next repetition of the same action)."""
+        if kind not in (None, "phase", "junction"):
+            raise CorpusError(f"corpus_data: window kind must be phase or junction, got {kind!r}")
         idx = self._select(self.windows, split, mirrored)
+        if kind is not None:
+            idx = [i for i in idx if self.windows[i]["kind"] == kind]
         if max_gap_cm is not None:
             idx = [i for i in idx if self.windows[i]["gap_root_cm"] <= max_gap_cm
                    and self.windows[i]["gap_pose_cm"] <= max_gap_cm]
         return idx
 
     def iter_windows(self, split: str | None = None, mirrored: bool | None = None,
-                     max_gap_cm: float | None = None) -> Iterator[WindowSample]:
-        for i in self.window_indices(split, mirrored, max_gap_cm):
+                     max_gap_cm: float | None = None, kind: str | None = None) -> Iterator[WindowSample]:
+        for i in self.window_indices(split, mirrored, max_gap_cm, kind):
             yield self.window(i)
 
     def segment_indices(self, split: str | None = None, mirrored: bool | None = None,

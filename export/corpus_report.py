@@ -98,8 +98,10 @@ def summarize(corpus: Path, timings: dict | None = None) -> dict:
         "crossing_a_junction": sum(1 for w in wins if w["gap_root_cm"] > 0 or w["gap_pose_cm"] > 0),
         "length": _pct([w["len_p"] + w["len_t"] + w["len_c"] for w in wins]),
         "len_t": dict(Counter(w["len_t"] for w in wins).most_common()),
+        "per_kind": dict(Counter(w.get("kind", "phase") for w in wins)),
     }
-    pairs_seen = sorted({(w["label_p"], w["label_c"]) for w in wins if not w["mirrored"]})
+    pairs_seen = sorted({(w["label_p"], w["label_c"]) for w in wins if not w["mirrored"] and w["label_p"] != w["label_c"]})
+    repeats_seen = sorted({w["label_p"] for w in wins if not w["mirrored"] and w["label_p"] == w["label_c"]})
 
     # splits: minutes (segments) and clip counts per label
     minutes = defaultdict(lambda: Counter())
@@ -124,7 +126,7 @@ def summarize(corpus: Path, timings: dict | None = None) -> dict:
         "stand_segments_real": sum(1 for s in segs if not s["mirrored"] and s["label"] == "stand"),
     }
     return {"counts": counts, "retarget": retarget, "continuity": continuity, "windows": windows,
-            "pairs_seen_real": [list(p) for p in pairs_seen], "splits": splits,
+            "pairs_seen_real": [list(p) for p in pairs_seen], "repeats_seen_real": repeats_seen, "splits": splits,
             "calibration": info["calibration"], "thresholds": info["thresholds"], "body": info["body"],
             "bone_lengths": info.get("bone_lengths"),
             "build": {"timings_s": timings or {}, "machine": f"{platform.machine()}, {_cpus()} CPU cores"},
@@ -205,12 +207,15 @@ def to_markdown(r: dict) -> str:
            "crosses (`gap_root_cm`, `gap_pose_cm`), so a stricter cut is one filter away.", ""]
     md += ["## Windows [S_p, T, S_c]", "",
            f"Total {w['total']} (" + ", ".join(f"{k}: {v}" for k, v in w["per_source"].items()) + f"); crossing a junction: "
-           f"{w['crossing_a_junction']}. Window length {w['length']}; transition lengths {w['len_t']}.", ""]
+           f"{w['crossing_a_junction']}; by kind {w['per_kind']} (phase = a label change inside the motion, junction = the "
+           f"seam to the next repetition in a joined take). Window length {w['length']}; transition lengths {w['len_t']}.", ""]
     keys = ["real_train", "real_val", "real_test", "mirrored_train", "mirrored_val", "mirrored_test"]
     md += [_table([[k] + [v.get(x, 0) for x in keys] for k, v in w["per_pair"].items()], ["pair"] + keys), ""]
     md += ["Label pairs with real transitions (in real, unmirrored clips): "
-           + ", ".join(f"{a} -> {b}" for a, b in r["pairs_seen_real"]) + ". Every other pair has none in this data "
-           "(in particular nothing between locomotion and standing, and nothing between two different gestures).", ""]
+           + ", ".join(f"{a} -> {b}" for a, b in r["pairs_seen_real"]) + ". Repetitions of one action across a "
+           "continuous junction: " + (", ".join(r["repeats_seen_real"]) or "none") + ". Every other pair has none in "
+           "this data (in particular nothing between locomotion and standing, and nothing between two different "
+           "gestures).", ""]
     md += ["## Splits", "",
            f"Sequences per split (real): {sp['sequences']}. Leakage check: {sp['leakage_check']}.", "",
            "Minutes per label (real clips; mirrored copies double them and follow their source's split):", "",

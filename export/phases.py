@@ -113,3 +113,18 @@ def sequence_segments(positions: np.ndarray, fps: float, label: str) -> list[Seg
     if label in LOCOMOTION:
         return [Segment(0, positions.shape[0], label)]
     return segments_from_rest(rest_mask(positions, fps), label)
+
+
+def split_at_junctions(segments: list[Segment], junctions: list[int], min_len: int = MIN_ACTION) -> list[Segment]:
+    """Cut action segments at clip junctions (each clip of a take is one repetition of its action), where
+    both parts keep at least min_len frames. `stand` segments are not cut."""
+    out: list[Segment] = []
+    for s in segments:
+        cuts = [j for j in sorted(junctions) if s.start < j < s.end] if s.label != STAND else []
+        a = s.start
+        for j in cuts:
+            if j - a >= min_len and s.end - j >= min_len:
+                out.append(Segment(a, j, s.label))
+                a = j
+        out.append(Segment(a, s.end, s.label))
+    return out

@@ -11,6 +11,9 @@ candidate S_p lengths are: (1) max(MIN_PREV, B - a_c) (all of S_c that fits), an
 is clipped to [MIN_PREV, a_p], S_c takes min(a_c, B - l_p), and duplicates are dropped. S_p keeps the
 frames next to T (its start is cropped), S_c keeps the frames next to T (its end is cropped).
 A boundary yields no window when a_p < MIN_PREV or a_c < MIN_CURR.
+
+Boundaries are label changes (kind "phase") and, in joined takes, clip junctions between two
+repetitions of the same action (kind "junction", label_p == label_c).
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ class Window:
     label_p: str
     label_c: str
     boundary: int  # frame of the label change, in its sequence
+    kind: str = "phase"  # "phase" (label change) or "junction" (next repetition, same label)
 
     @property
     def length(self) -> int:
@@ -51,12 +55,13 @@ def transition_lengths(n_p: int, n_c: int) -> tuple[int, int]:
             min(MAX_TRANSITION, int(TRANSITION_FRACTION * n_c)))
 
 
-def boundary_windows(prev: Segment, curr: Segment, max_len: int = MAX_LEN) -> list[Window]:
-    """All crops of the window around the boundary prev | curr (adjacent segments)."""
+def boundary_windows(prev: Segment, curr: Segment, max_len: int = MAX_LEN, junction: bool = False) -> list[Window]:
+    """All crops of the window around the boundary prev | curr (adjacent segments); a boundary between
+    two segments of one label must be a clip junction (junction=True)."""
     if prev.end != curr.start:
         raise ValueError(f"windows: segments not adjacent: {prev} then {curr}")
-    if prev.label == curr.label:
-        raise ValueError(f"windows: no boundary between two {prev.label!r} segments")
+    if prev.label == curr.label and not junction:
+        raise ValueError(f"windows: no boundary between two {prev.label!r} segments (not a junction)")
     t_p, t_c = transition_lengths(prev.length, curr.length)
     a_p, a_c = prev.length - t_p, curr.length - t_c
     if a_p < MIN_PREV or a_c < MIN_CURR:
@@ -73,12 +78,15 @@ def boundary_windows(prev: Segment, curr: Segment, max_len: int = MAX_LEN) -> li
             if lc >= MIN_CURR and (lp, lc) not in choices:
                 choices.append((lp, lc))
     b = prev.end
-    return [Window(b - t_p - lp, lp, t_p + t_c, lc, prev.label, curr.label, b) for lp, lc in choices]
+    kind = "junction" if prev.label == curr.label else "phase"
+    return [Window(b - t_p - lp, lp, t_p + t_c, lc, prev.label, curr.label, b, kind) for lp, lc in choices]
 
 
-def sequence_windows(segments: list[Segment], max_len: int = MAX_LEN) -> list[Window]:
-    """Windows around every label change of one continuous sequence's segments."""
+def sequence_windows(segments: list[Segment], max_len: int = MAX_LEN,
+                     junctions: list[int] | tuple = ()) -> list[Window]:
+    """Windows around every boundary of one continuous sequence's segments (junctions: clip junction
+    frames, where two segments of the same label may meet)."""
     out: list[Window] = []
     for prev, curr in zip(segments, segments[1:]):
-        out.extend(boundary_windows(prev, curr, max_len))
+        out.extend(boundary_windows(prev, curr, max_len, junction=prev.end in junctions))
     return out

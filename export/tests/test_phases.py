@@ -66,3 +66,12 @@ def test_locomotion_and_still_sequences_keep_their_label():
     assert [s.label for s in sequence_segments(p, 20.0, "bow")] == ["bow"]
     with pytest.raises(ValueError, match="phases"):
         sequence_segments(np.zeros((5, 10, 3)), 20.0, "bow")
+
+
+def test_split_at_junctions_cuts_actions_not_stands():
+    from export.phases import Segment, split_at_junctions
+    segs = [Segment(0, 40, "wave-left-hand"), Segment(40, 60, STAND), Segment(60, 100, "wave-left-hand")]
+    out = split_at_junctions(segs, [20, 50, 65])
+    # 20 cuts the first wave (both parts >= 10 frames); 50 is inside a stand; 65 would leave 5 frames
+    assert [(s.start, s.end, s.label) for s in out] == [
+        (0, 20, "wave-left-hand"), (20, 40, "wave-left-hand"), (40, 60, STAND), (60, 100, "wave-left-hand")]

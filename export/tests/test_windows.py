@@ -44,3 +44,13 @@ def test_sequence_windows_one_per_boundary_when_short():
     ws = sequence_windows(segs)
     assert [(w.label_p, w.label_c, w.boundary) for w in ws] == [
         ("stand", "wave-left-hand", 20), ("wave-left-hand", "stand", 60)]
+
+
+def test_junction_between_repetitions_gives_same_label_windows():
+    segs = [Segment(0, 40, "raise-up-left-hand"), Segment(40, 90, "raise-up-left-hand")]
+    with pytest.raises(ValueError, match="junction"):
+        sequence_windows(segs)
+    ws = sequence_windows(segs, junctions={40})
+    assert len(ws) == 1 and ws[0].kind == "junction"
+    assert (ws[0].label_p, ws[0].label_c, ws[0].len_t) == ("raise-up-left-hand", "raise-up-left-hand", 9)
+    assert sequence_windows([Segment(0, 30, "stand"), Segment(30, 80, "bow")])[0].kind == "phase"
