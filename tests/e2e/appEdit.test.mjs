@@ -76,4 +76,23 @@ describe('chip editing', { timeout: 400_000 }, () => {
     await app.screenshot(page, 'app-after-reload');
     assert.deepEqual(errors.filter((e) => !/ERR_ABORTED/.test(e)), []);
   });
+
+  it('touch: a finger drags a palette chip onto the timeline', async () => {
+    const { page, errors } = await openFresh(app);
+    const cdp = await page.context().newCDPSession(page);
+    await cdp.send('Emulation.setTouchEmulationEnabled', { enabled: true, maxTouchPoints: 1 });
+    const label = await page.locator('.palette-chip').nth(2).getAttribute('data-label');
+    const a = await page.locator('.palette-chip').nth(2).boundingBox();
+    const b = await page.locator('.timeline-track').boundingBox();
+    const touch = (type, x, y) => cdp.send('Input.dispatchTouchEvent', { type, touchPoints: type === 'touchEnd' ? [] : [{ x, y }] });
+    await touch('touchStart', a.x + a.width / 2, a.y + a.height / 2);
+    for (let k = 1; k <= 8; k++) {
+      await touch('touchMove', a.x + a.width / 2 + (b.x + b.width / 2 - a.x - a.width / 2) * k / 8, a.y + a.height / 2 + (b.y + b.height / 2 - a.y - a.height / 2) * k / 8);
+    }
+    await touch('touchEnd', 0, 0);
+    await page.waitForFunction(() => window.__multiact.timeline().segments.length === 1, null, { timeout: 5_000 });
+    assert.equal(await page.evaluate(() => window.__multiact.timeline().segments[0].label), label);
+    await waitGenerated(page, 1);
+    assert.deepEqual(errors, []);
+  });
 });
