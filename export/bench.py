@@ -10,7 +10,8 @@ PyTorch needs weights: the checkpoint named by --macvae-ckpt / --actor-ckpt (def
 runs/<kind>/ckpt.pt when its config equals the manifest's), else the manifest's architecture with
 random weights (the timing does not depend on the values; the JSON says which was used).
 Variants written to export/.cache/bench/<bundle id>/ (read by `npm run bench` too):
-  <kind>.fast.onnx (export/fast_attention.py), <kind>.fast.<v>.onnx for v in export/optimize.py.
+  <kind>.plain.onnx (onnx_export of the model as is), <kind>.fast.onnx (export/fast_attention.py),
+  <kind>.fast.<v>.onnx for v in export/optimize.py; "bundle" rows time the bundle's own file.
 Prints a table; writes the rows under "python" in reports/bench.json (other keys are kept).
 """
 
@@ -116,14 +117,16 @@ def ort_session(path: str, threads: int):
 
 
 def build_variants(models_dir: str, manifest: dict, kind: str, model, out_dir: str) -> dict[str, str]:
-    """{variant: path}: plain = the bundle's own file; fast (+ optimize.py variants) exported here."""
+    """{variant: path}: bundle = the bundle's own file (whatever form it was exported in); plain and
+    fast = this model exported in the plain / fast form; fast.<v> = optimize.py variants of fast."""
     os.makedirs(out_dir, exist_ok=True)
-    plain = os.path.join(models_dir, model_entry(manifest, kind)["file"])
-    fast = os.path.join(out_dir, f"{kind}.fast.onnx")
-    with open(os.devnull, "w") as null, contextlib.redirect_stdout(null), contextlib.redirect_stderr(null):
-        onnx_export.export(fast_attention.fast_model(model).eval(), fast)  # (the exporter is chatty)
-    out = {"plain": plain, "fast": fast}
-    made = optimize.make_variants(fast, out_dir, optimize.VARIANTS)
+    out = {"bundle": os.path.join(models_dir, model_entry(manifest, kind)["file"])}
+    for name, m in (("plain", model), ("fast", fast_attention.fast_model(model).eval())):
+        path = os.path.join(out_dir, f"{kind}.{name}.onnx")
+        with open(os.devnull, "w") as null, contextlib.redirect_stdout(null), contextlib.redirect_stderr(null):
+            onnx_export.export(m, path)  # (the exporter is chatty)
+        out[name] = path
+    made = optimize.make_variants(out["fast"], out_dir, optimize.VARIANTS)
     for v, p in made.items():
         out[f"fast.{v}"] = p
     return out
@@ -158,7 +161,7 @@ def main(argv=None) -> None:
             names = onnx_export.INPUTS[kind]
             ref = onnx_export.run_torch(model, tfeeds)
             for v, p in variants.items():
-                if v == "plain" and not weights.startswith("checkpoint"):
+                if v == "bundle" and not weights.startswith("checkpoint"):
                     continue  # the bundle file has other weights than the random model
                 got = optimize.run(p, feeds)
                 info["parity_vs_plain_torch"][f"{kind}.{v}.b{b}"] = float(np.abs(ref - got).max())
