@@ -85,13 +85,27 @@ export async function firstFrame(browserCtxFactory, url, { runs = 3, log = () =>
     const ctx = await browserCtxFactory();
     const page = await ctx.newPage();
     try {
-      await page.goto(url + hash);
+      // status transitions (ms since navigation), recorded from document start
+      await page.addInitScript(() => {
+        const tl = (window.__benchTimeline = []);
+        let last = '';
+        const id = setInterval(() => {
+          const m = window.__multiact;
+          if (!m) return;
+          const g = m.genStatus();
+          const s = `${g.kind}: ${g.text}`;
+          if (s !== last) { tl.push([Math.round(performance.now()), s]); last = s; }
+          if (m.idle() && m.numFrames() > 0) clearInterval(id);
+        }, 10);
+      });
+      await page.goto(url + hash, { waitUntil: 'commit' });
       const r = await page.evaluate(async () => {
         while (!(window.__multiact && window.__multiact.numFrames() > 0)) await new Promise((res) => setTimeout(res, 5));
         await new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(res)));
         const t = performance.now();
         const nav = performance.getEntriesByType('navigation')[0];
-        return { ms: t, dom_content_loaded_ms: nav?.domContentLoadedEventEnd ?? null, step_times_ms: window.__multiact.app.stepTimes ?? null, gen: window.__multiact.genStatus().text };
+        const res = performance.getEntriesByType('resource').map((e) => [e.name.split('/').pop(), Math.round(e.startTime), Math.round(e.responseEnd)]);
+        return { ms: t, load_event_ms: nav?.loadEventEnd ?? null, step_times_ms: window.__multiact.app.stepTimes ?? null, status_timeline: window.__benchTimeline, resources: res };
       });
       times.push(r.ms);
       detail.push(r);

@@ -32,15 +32,16 @@ async function benchProcess(runtime, threads, job) {
     const bytes = new Uint8Array(fs.readFileSync(file));
     for (const batch of job.batches) {
       try {
+        const c0 = performance.now();
         const session = await ort.InferenceSession.create(bytes, options);
-        items.push({ key, kind, variant: rest.join('.'), batch, session, feeds: stepFeeds(ort, job.manifest, kind, batch) });
+        items.push({ key, kind, variant: rest.join('.'), batch, create_ms: performance.now() - c0, session, feeds: stepFeeds(ort, job.manifest, kind, batch) });
       } catch (e) {
         notes.push(`${name} ${key} b${batch} t${threads}: ${e.message}`);
       }
     }
   }
   const stats = await timeInterleaved(items, { reps: job.reps, warmup: job.warmup });
-  items.forEach((it, k) => rows.push({ runtime: name, model: it.kind, variant: it.variant, batch: it.batch, threads, ...stats[k] }));
+  items.forEach((it, k) => rows.push({ runtime: name, model: it.kind, variant: it.variant, batch: it.batch, threads, ...stats[k], create_ms: it.create_ms }));
   for (const it of items) await it.session.release();
   const versions = { node: process.version, [runtime === 'web' ? 'onnxruntime-web' : 'onnxruntime-node']: ort.env?.versions?.[runtime === 'web' ? 'web' : 'node'] ?? null };
   return { rows, notes, versions, max_rss_bytes: process.resourceUsage().maxRSS * 1024 };

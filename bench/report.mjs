@@ -36,10 +36,9 @@ export function renderMarkdown(rep) {
   const s = rep.step ?? {};
   L.push(`Step: MACVAE prev_len ${s.prev_len}, trans_len ${s.trans_len}, curr_len ${s.curr_len} (the first label's default lengths, the app's prev_len rule); ACTOR length ${s.actor_len}.`);
   L.push(`Machine: ${rep.machine?.cpus} CPUs (${rep.machine?.cpu}), load average ${rep.machine?.loadavg_start?.map((x) => x.toFixed(1)).join('/')} at start, ${rep.machine?.loadavg_end?.map((x) => x.toFixed(1)).join('/')} at end: the CPUs were shared with training jobs, so medians carry their noise; min is the least disturbed run.`);
-  L.push('Variants: `plain` = the bundle file as exported; `fast` = export/fast_attention.py (exact: folded two-vector cross-attention, generated frames only); `fast.ort` = + onnxruntime offline graph optimisation (extended); `fast.fp16w` = fp16-stored weights; `fast.int8` = dynamic int8 MatMul weights.');
+  L.push('Variants: `bundle` = the bundle file (what the page loads); `plain` = the same weights exported as the model is (onnx_export); `fast` = export/fast_attention.py (exact: folded two-vector cross-attention, generated frames only); `fast.ort` = + onnxruntime offline graph optimisation (extended); `fast.fp16w` = fp16-stored weights; `fast.int8` = dynamic int8 MatMul weights.');
   L.push('');
   // targets
-  const shippedVariant = 'plain';
   const chromeDef = (v) => find(rows, { runtime: 'ort-web-wasm-chromium', model: 'macvae', batch: 1, variant: v, page_default: true });
   const chrome1 = (v) => find(rows, { runtime: 'ort-web-wasm-chromium', model: 'macvae', batch: 1, variant: v, threads: 1 });
   L.push('## Targets');
@@ -47,7 +46,7 @@ export function renderMarkdown(rep) {
   L.push('| target | limit | measured (median) | met |');
   L.push('|---|---|---|---|');
   const tgt = (name, limit, val, unit = 'ms') => L.push(`| ${name} | ${limit} ${unit} | ${val === null || val === undefined ? 'not measured' : `${f(val, unit === 'MB' ? 2 : 1)} ${unit}`} | ${val === null || val === undefined ? '-' : val <= limit ? 'yes' : `no (+${f(val - limit, 1)} ${unit}, ${f(val / limit, 2)}x)`} |`);
-  for (const v of [shippedVariant, 'fast', 'fast.ort']) {
+  for (const v of ['bundle', 'plain', 'fast', 'fast.ort']) {
     const d = chromeDef(v), o = chrome1(v);
     if (d) tgt(`MACVAE b1, Chromium, page default (${d.threads} threads), ${v}`, 30, d.median_ms);
     if (o) tgt(`MACVAE b1, Chromium, 1-thread WASM, ${v}`, 50, o.median_ms);
@@ -58,11 +57,11 @@ export function renderMarkdown(rep) {
   L.push('');
   L.push('## Step times (ms)');
   L.push('');
-  L.push('| runtime | model | variant | batch | threads | median | min | max | GFLOP/s | ceiling GFLOP/s | % of ceiling |');
-  L.push('|---|---|---|---|---|---|---|---|---|---|---|');
+  L.push('| runtime | model | variant | batch | threads | median | min | max | GFLOP/s | ceiling GFLOP/s | % of ceiling | session create |');
+  L.push('|---|---|---|---|---|---|---|---|---|---|---|---|');
   for (const r of rows) {
     const g = gflops(r, rep.flops), c = ceilingOf(r, rep);
-    L.push(`| ${r.runtime}${r.page_default ? ' (page default)' : ''} | ${r.model} | ${r.variant} | ${r.batch} | ${r.threads || 'gpu'} | ${f(r.median_ms)} | ${f(r.min_ms)} | ${f(r.max_ms)} | ${f(g, 1)} | ${f(c, 1)} | ${g && c ? f((100 * g) / c, 0) + '%' : '-'} |`);
+    L.push(`| ${r.runtime}${r.page_default ? ' (page default)' : ''} | ${r.model} | ${r.variant} | ${r.batch} | ${r.threads || 'gpu'} | ${f(r.median_ms)} | ${f(r.min_ms)} | ${f(r.max_ms)} | ${f(g, 1)} | ${f(c, 1)} | ${g && c ? f((100 * g) / c, 0) + '%' : '-'} | ${f(r.create_ms, 0)} |`);
   }
   L.push('');
   if (rep.chromium && !rep.chromium.webgpu_available) L.push(`WebGPU: not offered by this Chromium (${(rep.notes ?? []).filter((n) => n.startsWith('WebGPU')).join('; ') || 'no adapter'}); no WebGPU rows.\n`);
@@ -90,11 +89,13 @@ export function renderMarkdown(rep) {
   for (const rt of ['ort-web-wasm-chromium', 'ort-web-wasm-node', 'ort-node-native']) {
     for (const model of ['macvae', 'actor']) {
       for (const batch of [1, 4]) {
-        pair('fast_attention (exact)', rt, model, batch, { variant: 'plain', threads: 1 }, { variant: 'fast', threads: 1 });
+        const base = find(rows, { runtime: rt, model, batch, variant: 'plain', threads: 1 }) ? 'plain' : 'bundle';
+        pair(`fast_attention (exact), ${base} -> fast`, rt, model, batch, { variant: base, threads: 1 }, { variant: 'fast', threads: 1 });
         pair('+ ORT offline optimisation', rt, model, batch, { variant: 'fast', threads: 1 }, { variant: 'fast.ort', threads: 1 });
         pair('fp16 weights', rt, model, batch, { variant: 'fast', threads: 1 }, { variant: 'fast.fp16w', threads: 1 });
         pair('int8 dynamic', rt, model, batch, { variant: 'fast', threads: 1 }, { variant: 'fast.int8', threads: 1 });
         pair('threads 1 -> 2', rt, model, batch, { variant: 'fast', threads: 1 }, { variant: 'fast', threads: 2 });
+        pair('threads 1 -> page default', rt, model, batch, { variant: 'bundle', threads: 1 }, { variant: 'bundle', page_default: true });
       }
     }
   }
@@ -119,6 +120,11 @@ export function renderMarkdown(rep) {
   const ff = rep.first_frame;
   if (ff && ff.median_ms !== undefined) L.push(`- First frame (navigation -> first generated frame presented, built app, 3-chip link, fresh context): median ${f(ff.median_ms, 0)} ms, min ${f(ff.min_ms, 0)}, max ${f(ff.max_ms, 0)} over ${ff.runs} runs; app step times in those runs: ${(ff.detail ?? []).map((d) => (d.step_times_ms ?? []).map((x) => x.toFixed(0)).join('/')).join('; ')} ms.`);
   else L.push(`- First frame: null (${ff?.reason ?? 'not run'}).`);
+  const d0 = ff?.detail?.find((d) => d.status_timeline);
+  if (d0) {
+    L.push(`  Where the time went (first run, ms since navigation): load event ${f(d0.load_event_ms, 0)}; ${d0.status_timeline.map(([t, s]) => `${t}: ${s.replace(/\|/g, '/')}`).join('; ')}; frame on screen ${f(d0.ms, 0)}.`);
+    L.push(`  Resources (start-end ms): ${(d0.resources ?? []).map(([n, a, b]) => `${n} ${a}-${b}`).join(', ')}.`);
+  }
   L.push(`- Models: ${Object.entries(rep.model_bytes ?? {}).map(([k, v]) => `${k} ${mb(v)}`).join(', ')}.`);
   L.push(`- Variant files: ${Object.entries(rep.variant_bytes ?? {}).map(([k, v]) => `${k} ${mb(v)}`).join(', ')}.`);
   const b = rep.bundle_bytes;

@@ -4,8 +4,9 @@
  * One MACVAE step (batch 1 and 4) and one ACTOR step on: onnxruntime-web WASM in Node (1 and 2
  * threads), onnxruntime-node native (1 and 2), onnxruntime-web WASM in headless Chromium on our
  * own cross-origin-isolated bench page (1 thread and the app's default thread count), WebGPU where
- * Chromium offers it. Models: the bundle's files ("plain") and, where `python -m export.bench` wrote
- * them to export/.cache/bench/<bundle id>/, the fast/optimised variants.
+ * Chromium offers it. Models: the bundle's files ("bundle", what the page loads) and, where
+ * `python -m export.bench` wrote them to export/.cache/bench/<bundle id>/, the same weights exported
+ * plain and fast, and the optimised variants of fast.
  * Also: FLOPs per step (python -m export.flops) and the GFLOP/s achieved vs the measured ceilings
  * (native sgemm, WASM SIMD128 mul+add), first frame of the built app from a share link, JS bundle
  * bytes, CPU time per frame of FK and the viewer's bone update, peak memory.
@@ -35,16 +36,16 @@ const log = (m) => process.stderr.write(`[bench] ${m}\n`);
 
 const manifest = JSON.parse(fs.readFileSync(path.join(modelsDir, 'manifest.json'), 'utf8'));
 const variantsDir = path.resolve(ROOT, opt('--variants', path.join('export/.cache/bench', manifest.id)));
-const VARIANTS = ['fast', 'fast.ort', 'fast.fp16w', 'fast.int8'];
+const VARIANTS = ['plain', 'fast', 'fast.ort', 'fast.fp16w', 'fast.int8'];
 const files = {};
 for (const m of manifest.models) {
-  files[`${m.kind}.plain`] = path.join(modelsDir, m.file);
+  files[`${m.kind}.bundle`] = path.join(modelsDir, m.file);
   for (const v of VARIANTS) {
     const p = path.join(variantsDir, `${m.kind}.${v}.onnx`);
     if (fs.existsSync(p)) files[`${m.kind}.${v}`] = p;
   }
 }
-const main = Object.fromEntries(Object.entries(files).filter(([k]) => /\.(plain|fast)$/.test(k)));
+const main = Object.fromEntries(Object.entries(files).filter(([k]) => /\.(bundle|plain|fast)$/.test(k)));
 log(`models ${modelsDir} (${manifest.id}); variants: ${Object.keys(files).join(', ')}`);
 
 const report = fs.existsSync(reportPath) ? JSON.parse(fs.readFileSync(reportPath, 'utf8')) : {};
@@ -97,7 +98,7 @@ if (!skip.has('chromium') || !skip.has('first-frame')) {
       try {
         const res = await benchChromium(browser, {
           url: server.url, manifest, files: urls, reps, warmup, webgpuKeys: Object.keys(main),
-          plans: [plan(Object.keys(files), 1), plan(Object.keys(files), 'default')],
+          plans: [plan(Object.keys(files), 1), plan(Object.keys(main), 'default')],
         }, log);
         out.rows.push(...res.rows);
         out.notes.push(...res.notes, ...(res.webgpu?.notes ?? []));
@@ -139,8 +140,8 @@ if (!skip.has('cpu')) {
     const { frameCpu } = await import(pathToFileURL(path.join(cacheDir, 'frameCpu.js')).href);
     const ort = await import('onnxruntime-node');
     const { stepFeeds } = await import('./page/step.mjs');
-    const s = await ort.InferenceSession.create(files['actor.plain'] ?? files['macvae.plain']);
-    const kind = files['actor.plain'] ? 'actor' : 'macvae';
+    const s = await ort.InferenceSession.create(files['actor.bundle'] ?? files['macvae.bundle']);
+    const kind = files['actor.bundle'] ? 'actor' : 'macvae';
     const res = await s.run(stepFeeds(ort, manifest, kind, 1));
     const n = kind === 'actor' ? out.step.actor_len : out.step.trans_len + out.step.curr_len;
     const frames = new Float32Array(res[Object.keys(res)[0]].data.subarray(0, n * 315));

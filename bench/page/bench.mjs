@@ -53,14 +53,15 @@ export async function runBench(cfg) {
     if (th > 1 && !self.crossOriginIsolated) { notes.push(`${item.key} threads ${th}: page not cross-origin isolated`); continue; }
     const [kind, ...rest] = item.key.split('.');
     try {
+      const c0 = performance.now();
       const session = await ort.InferenceSession.create(files[item.key].slice(), { executionProviders: ['wasm'], graphOptimizationLevel: 'all' });
-      items.push({ item, kind, variant: rest.join('.'), session, feeds: stepFeeds(ort, cfg.manifest, kind, item.batch) });
+      items.push({ item, kind, variant: rest.join('.'), create_ms: performance.now() - c0, session, feeds: stepFeeds(ort, cfg.manifest, kind, item.batch) });
     } catch (e) {
       notes.push(`wasm ${item.key} b${item.batch} t${th}: ${e.message}`);
     }
   }
   const stats = await timeInterleaved(items, { reps: cfg.reps, warmup: cfg.warmup });
-  items.forEach((it, k) => rows.push({ runtime: 'ort-web-wasm-chromium', model: it.kind, variant: it.variant, batch: it.item.batch, threads: th, page_default: it.item.threads === 'default', ...stats[k] }));
+  items.forEach((it, k) => rows.push({ runtime: 'ort-web-wasm-chromium', model: it.kind, variant: it.variant, batch: it.item.batch, threads: th, page_default: it.item.threads === 'default', ...stats[k], create_ms: it.create_ms }));
   for (const it of items) await it.session.release();
   const wasm_peak = { simd128_muladd: await measurePeak(), relaxed_madd: await measurePeak({ fma: true }) };
   let memory = null;
