@@ -283,7 +283,8 @@ export class App {
     this.loop = new MultiActLoop(client, m, {
       reset: (keep) => this.rebuildMotion(keep),
       step: (i, r, seg) => {
-        if (!this.imported) this.viewer.appendFrames(concatStep(r));
+        // While an imported file or an alternative take is shown, the motion is rebuilt afterwards.
+        if (!this.imported && this.alternatives?.previewing == null) this.viewer.appendFrames(concatStep(r));
         this.stepTimes.push(r.ms);
         const total = this.timeline.segments.length;
         this.status.info(`Generated ${i + 1}/${total}: ${seg.label} (${r.transLen}+${r.currLen} frames) in ${r.ms.toFixed(0)} ms.`);
@@ -351,6 +352,8 @@ export class App {
     if (this.selection && !t.segments.some((s) => s.id === this.selection)) this.selection = null;
     if (this.alternatives) { this.alternatives = null; }
     if (!this.opts.embed) this.autosave.save(t);
+    // A share link in the address bar follows the edits, so a reload never brings back an old one.
+    if (this.win.location.hash.startsWith('#v')) this.win.history.replaceState(null, '', encodeShareLink(t));
     this.loop?.setTimeline(t);
     this.render();
   }
