@@ -58,6 +58,8 @@ def summarize(corpus: Path, timings: dict | None = None) -> dict:
         "worst_clips": [{"clip": k, **{kk: metrics[k][kk] for kk in ("mpjpe_cm", "max_err_cm", "worst_joint")}}
                         for k in worst],
         "foot_slide_cm_s": _pct([m["slide_cm_s"] for m in metrics.values()]),
+        "foot_slide_source_cm_s": _pct([m.get("slide_source_cm_s", float("nan")) for m in metrics.values()]),
+        "foot_slide_added_cm_s": _pct([m["slide_cm_s"] - m.get("slide_source_cm_s", float("nan")) for m in metrics.values()]),
         "penetration_cm": _pct([m["penetration_cm"] for m in metrics.values()]),
         "penetration_frames_frac": round(float(np.mean([m["penetration_frac"] for m in metrics.values()])), 4),
         "airborne_frames_frac": round(float(np.mean([m["airborne_frac"] for m in metrics.values()])), 4),
@@ -174,9 +176,13 @@ def to_markdown(r: dict) -> str:
            "(20 mapped joints):", "",
            _table([["mean joint error (cm)"] + [rt["mpjpe_cm"].get(k) for k in ("p0", "p10", "p50", "p90", "p100", "mean")],
                    ["max joint error (cm)"] + [rt["max_err_cm"].get(k) for k in ("p0", "p10", "p50", "p90", "p100", "mean")],
-                   ["foot slide in contact (cm/s)"] + [rt["foot_slide_cm_s"].get(k) for k in ("p0", "p10", "p50", "p90", "p100", "mean")],
+                   ["foot slide while planted, ours (cm/s)"] + [rt["foot_slide_cm_s"].get(k) for k in ("p0", "p10", "p50", "p90", "p100", "mean")],
+                   ["same measure on the source (cm/s)"] + [rt["foot_slide_source_cm_s"].get(k) for k in ("p0", "p10", "p50", "p90", "p100", "mean")],
+                   ["ours minus source (cm/s)"] + [rt["foot_slide_added_cm_s"].get(k) for k in ("p0", "p10", "p50", "p90", "p100", "mean")],
                    ["deepest penetration (cm)"] + [rt["penetration_cm"].get(k) for k in ("p0", "p10", "p50", "p90", "p100", "mean")]],
                   ["per clip", "min", "p10", "median", "p90", "max", "mean"]), "",
+           "Planted = a foot joint (ankle, ball) within 3 cm of its lowest level in the clip and slower than 0.5 m/s; "
+           "sliding is its mean horizontal speed then.", "",
            f"Frames with a sole more than 1 cm below the ground: {rt['penetration_frames_frac']:.2%}; frames with both "
            f"feet more than 5 cm up (runs, jumps): {rt['airborne_frames_frac']:.2%}.", "",
            "Worst joint per clip: " + ", ".join(f"{k} {v}" for k, v in rt["worst_joint_counts"].items()) + ".", "",

@@ -291,7 +291,9 @@ def to_world(src: SourceMotion, scale: float) -> SourceMotion:
 FOOT_JOINTS = ("left_ankle", "right_ankle", "left_foot", "right_foot")
 CONTACT_SPEED = 0.20  # m/s: a foot joint slower than this (and low) is in contact
 CONTACT_HEIGHT = 0.05  # m above the clip's ground estimate
-SLIDE_HEIGHT = 0.03  # m: foot sliding is measured on frames where the sole is this close to the ground
+SLIDE_HEIGHT = 0.03  # m: a foot joint within this of its lowest level in the clip (5th percentile) is low
+SLIDE_SPEED = 0.5  # m/s: ... and slower than this is planted; sliding = its mean speed while planted
+SOURCE_FEET = ("Foot_L", "Foot_R", "Toes_L", "Toes_R")
 
 
 def sole_heights(positions: np.ndarray, rest: np.ndarray, sole_y: float) -> np.ndarray:
@@ -301,14 +303,24 @@ def sole_heights(positions: np.ndarray, rest: np.ndarray, sole_y: float) -> np.n
     return positions[:, idx, 2] - (rest[idx, 1] - sole_y)
 
 
-def foot_speed(positions: np.ndarray, fps: float) -> np.ndarray:
+def foot_speed(positions: np.ndarray, fps: float, idx: list[int] | None = None) -> np.ndarray:
     """Horizontal speed (F, 4) of the foot joints, m/s (central differences, edges one-sided)."""
-    idx = [JOINT_INDEX[n] for n in FOOT_JOINTS]
+    idx = [JOINT_INDEX[n] for n in FOOT_JOINTS] if idx is None else idx
     xy = positions[:, idx, :2]
     if len(xy) < 2:
         return np.zeros(xy.shape[:2])
     v = np.gradient(xy, axis=0) * fps
     return np.linalg.norm(v, axis=-1)
+
+
+def planted_slide(positions: np.ndarray, idx: list[int], fps: float) -> float:
+    """Mean horizontal speed (m/s) of foot joints idx over their planted frames (low and slow); the same
+    definition on our body and on the source tells whether retargeting adds sliding."""
+    z = positions[:, idx, 2]  # (F, K)
+    low = z - np.percentile(z, 5, axis=0) < SLIDE_HEIGHT
+    v = foot_speed(positions, fps, idx)
+    planted = low & (v < SLIDE_SPEED)
+    return float(v[planted].mean()) if planted.any() else 0.0
 
 
 @dataclass
@@ -367,13 +379,13 @@ def retarget_metrics(res: Retargeted, rest: np.ndarray, sole_y: float, fps: floa
     speed = foot_speed(res.positions, fps)
     low = soles.min(1)
     contact = (soles < CONTACT_HEIGHT) & (speed < CONTACT_SPEED)
-    planted = soles < SLIDE_HEIGHT
     per_joint = err.mean(0)
     return {
         "mpjpe_cm": float(err.mean() * 100),
         "max_err_cm": float(err.max() * 100),
         "worst_joint": list(POSITION_MAP)[int(per_joint.argmax())],
-        "slide_cm_s": float(speed[planted].mean() * 100) if planted.any() else 0.0,
+        "slide_cm_s": planted_slide(res.positions, [JOINT_INDEX[n] for n in FOOT_JOINTS], fps) * 100,
+        "slide_source_cm_s": planted_slide(res.source, [SOURCE_JOINTS.index(n) for n in SOURCE_FEET], fps) * 100,
         "penetration_cm": float(max(0.0, -low.min()) * 100),
         "penetration_frac": float((low < -0.01).mean()),
         "float_cm": float(np.median(low[contact.any(1)]) * 100) if contact.any() else float("nan"),
