@@ -19,9 +19,11 @@ Method (world-space direction matching down the tree, no Euler copying):
   * leaves without a source child (head, wrists, toes): the source's relative rotation expressed in our
     parent's frame: G_leaf = Q_leaf Q_parent^T G_parent.
   * fingers: one fixed relaxed pose (a small curl about each finger's bend axis).
-- Translation: our hip centre lands on the scaled source hip centre; the clip is then lifted so the
-  median sole height over foot-contact frames is 0 (feet on z = 0). Our rest pelvis is the origin, so
-  the pelvis world position equals x.
+- Translation: our hip centre lands on the scaled source hip centre; the motion (one clip, or one take of
+  joined clips) is then lifted so the median, over frames where a foot joint is slower than
+  CONTACT_SPEED, of the lowest sole height is 0 (feet on z = 0). The sole below a foot joint is
+  estimated as the joint's height minus its rest height above the rest mesh's soles. Our rest pelvis
+  is the origin, so the pelvis world position equals x.
 """
 
 from __future__ import annotations
