@@ -27,6 +27,7 @@ export class Inspector {
   private readonly alts: HTMLElement;
   private readonly buttons: Record<'resample' | 'alternatives' | 'remove', HTMLButtonElement>;
   private seg: Segment | null = null;
+  private readonly help: HTMLElement;
 
   constructor(container: HTMLElement, private m: Manifest, private events: InspectorEvents) {
     const doc = container.ownerDocument;
@@ -70,7 +71,18 @@ export class Inspector {
     this.root.append(this.title, this.note);
     if (m.styles.length > 1) this.root.append(field('Style', this.style));
     this.root.append(field('Action frames', this.duration), field('Transition frames', transWrap), field('Seed', this.seed), row, this.alts);
-    container.append(this.root);
+    this.help = el('div', 'insp-help');
+    const h = el('h2', 'side-title');
+    h.textContent = 'Chip';
+    const p = el('p', 'insp-note');
+    p.textContent = 'Select a chip on the timeline to change its style, length or take.';
+    const keys = el('ul', 'insp-keys');
+    for (const line of [
+      'Enter on an action: add it', 'Left / Right: select chip', 'Alt + Left / Right: move chip',
+      '+ / \u2212: longer / shorter', 'Delete: remove', 'Ctrl+Z / Ctrl+Shift+Z: undo / redo', 'Space: play / pause',
+    ]) { const li = el('li', ''); li.textContent = line; keys.append(li); }
+    this.help.append(h, p, keys);
+    container.append(this.help, this.root);
 
     this.style.addEventListener('change', () => this.patch({ style: this.style.value }));
     this.duration.addEventListener('change', () => {
@@ -115,6 +127,7 @@ export class Inspector {
     const changed = seg?.id !== this.seg?.id;
     this.seg = seg;
     this.root.hidden = seg === null;
+    this.help.hidden = seg !== null;
     if (!seg) return;
     if (changed) this.alts.replaceChildren();
     this.title.textContent = `${index + 1}. ${seg.label}`;
