@@ -14,6 +14,7 @@ import numpy as np
 import torch
 
 from . import kinematics
+from . import rotations as rot
 from .recognizer import BODY_JOINTS, SegmentSet
 
 REPO = Path(__file__).resolve().parents[1]
@@ -88,9 +89,10 @@ class EvalData:
         rest = torch.from_numpy(np.asarray(self.rest_joints, np.float32)[:BODY_JOINTS])
         par = list(self.parents[:BODY_JOINTS])
         for s in range(0, len(motions), 512):
-            from . import frame as frame_mod
-            rots, trans = frame_mod.unpack(torch.from_numpy(pad[s:s + 512]))  # (b, T, 52, 3, 3), (b, T, 3)
-            _, p = kinematics.forward_kinematics(rest, par, rots[..., :BODY_JOINTS, :, :], trans)
+            x = torch.from_numpy(pad[s:s + 512])
+            # only the 22 body joints' rotations: 6D of joints 0..21 are the first 22*6 values
+            d6 = x[..., :BODY_JOINTS * 6].reshape(x.shape[:-1] + (BODY_JOINTS, 6))  # (b, T, 132) -> (b, T, 22, 6)
+            _, p = kinematics.forward_kinematics(rest, par, rot.rot6d_to_matrix(d6), x[..., 312:315])
             out[s:s + 512] = p.numpy()
         for i, n in enumerate(lengths):
             out[i, n:] = 0.0

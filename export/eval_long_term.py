@@ -10,7 +10,7 @@ import time
 import numpy as np
 
 from . import baselines, metrics
-from .evaluate import INTERP_METHODS, LONG_TERM_METHODS, _capped, _foot, _out_of_time, _style
+from .evaluate import INTERP_METHODS, LONG_TERM_METHODS, _capped, _out_of_time, _style
 from .rollout import multiact
 
 
@@ -35,7 +35,7 @@ def label_walks(pairs: np.ndarray, n: int, steps: int, rng: np.random.Generator)
 
 
 
-def long_term(data, rec, models, settings, rng, gen, real, log) -> dict:
+def long_term(data, rec, models, settings, rng, gen, real, log, run_start: float | None = None) -> dict:
     test_w = data.windows["test"]
     actor = models.get("actor")
     if actor is None:
@@ -63,8 +63,7 @@ def long_term(data, rec, models, settings, rng, gen, real, log) -> dict:
                 seqs = multiact(actor, models[name], labels, tl, al, gen, style=_style(actor, style))
             for k in range(steps):
                 acts = [m.action(k) for m in seqs]
-                lg, _ = rec(acts)
-                h, p = _foot(data, acts)
+                lg, _, (h, p) = rec.with_foot(acts)
                 row = {"top1": metrics.topk_accuracy(lg, labels[:, k], 1), "foot_height": h, "penetration": p,
                        "transition_fid": np.nan}
                 if k > 0:
@@ -75,7 +74,7 @@ def long_term(data, rec, models, settings, rng, gen, real, log) -> dict:
                 for key, v in row.items():
                     vals.setdefault(f"long_term.{name}.{key}", np.full((settings.reps, steps), np.nan))[r, k] = v
         log(f"evaluate: repetition {r + 1}/{settings.reps} long-term in {time.time() - tr:.0f}s")
-        if _out_of_time(settings, r, t_sec, 0.45):
+        if _out_of_time(settings, r, t_sec, 0.95 if run_start is not None else 0.45, run_start):
             log(f"evaluate: time budget: long-term stops after {r + 1} repetitions")
             break
     done = r + 1

@@ -41,14 +41,14 @@ class Settings:
     reps: int = 10
     cap_per_label: int = 40  # windows per label in each generated / reference sample
     long_steps: int = 20
-    long_sequences: int = 64
+    long_sequences: int = 32
     seed: int = 0
     jerk_context: int = 10  # frames before/after the transition start in the jerk curve plot
-    budget_minutes: float = 0.0  # > 0: stop repeating (after >= 2 repetitions) when a section would overrun
+    budget_minutes: float = 14.0  # > 0: stop repeating (after >= 2 repetitions) when a section would overrun
     quick: bool = False
 
 
-QUICK = Settings(reps=2, cap_per_label=6, long_steps=4, long_sequences=6, quick=True)
+QUICK = Settings(reps=2, cap_per_label=6, long_steps=4, long_sequences=6, budget_minutes=0.0, quick=True)
 
 
 class Recognize:
@@ -65,13 +65,21 @@ class Recognize:
         j, ln = self.data.joints(motions, self.max_len)
         return self.model.predict(j, ln)
 
+    def with_foot(self, motions: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, tuple[float, float]]:
+        """(logits, features, (foot height, penetration)) with one forward kinematics pass."""
+        j, ln = self.data.joints(motions)
+        lg, ft = self.model.predict(j[:, :self.max_len], np.minimum(ln, self.max_len))
+        return lg, ft, _foot_of(j, ln)
 
-def _out_of_time(settings: Settings, r: int, started: float, share: float) -> bool:
-    """True when another repetition of a section (given `share` of the budget) would overrun."""
+
+def _out_of_time(settings: Settings, r: int, started: float, share: float, run_start: float | None = None) -> bool:
+    """True when another repetition of a section that began at `started` (r + 1 done) would end after
+    run_start + share * budget (run_start defaults to started)."""
     if settings.budget_minutes <= 0 or r + 1 < 2:
         return False
     per = (time.time() - started) / (r + 1)
-    return time.time() - started + per > share * settings.budget_minutes * 60
+    base = started if run_start is None else run_start
+    return time.time() + per > base + share * settings.budget_minutes * 60
 
 
 def _capped(labels: np.ndarray, cap: int, rng: np.random.Generator, eligible: np.ndarray | None = None) -> np.ndarray:
@@ -125,10 +133,14 @@ def _action_row(logits, feats, labels, ref_train, ref_test, rng, foot) -> dict[s
             "foot_height": foot[0], "penetration": foot[1]}
 
 
-def _foot(data: EvalData, motions: list[np.ndarray]) -> tuple[float, float]:
-    j, ln = data.joints(motions)
+def _foot_of(j: np.ndarray, ln: np.ndarray) -> tuple[float, float]:
+    """Mean over motions of (foot height, penetration) of padded joints (N, T, 22, 3)."""
     hp = np.array([metrics.foot_height(j[i, :ln[i]], FOOT_JOINTS) for i in range(len(ln))])
     return float(hp[:, 0].mean()), float(hp[:, 1].mean())
+
+
+def _foot(data: EvalData, motions: list[np.ndarray]) -> tuple[float, float]:
+    return _foot_of(*data.joints(motions))
 
 
 def _transition_stats(data: EvalData, rec: Recognize, triples, fps: float, context: int):
@@ -194,8 +206,8 @@ def segment_section(data: EvalData, rec: Recognize, actor, settings: Settings, r
             for s in range(0, len(gen_idx), 256):
                 ii = gen_idx[s:s + 256]
                 motions += actor_step(actor, te[ii], seg["test"].lengths[ii], _style(actor, styles[ii]), gen)
-            lg, ft = rec(motions)
-            rows["actor"] = (lg, ft, te[gen_idx], np.array(_foot(data, motions)))
+            lg, ft, fh = rec.with_foot(motions)
+            rows["actor"] = (lg, ft, te[gen_idx], np.array(fh))
         for name, (lg, ft, lab, fh) in rows.items():
             for k, v in _action_row(lg, ft, lab, f_tr, f_te, rng, fh).items():
                 per.setdefault(f"action_segments.{name}.{k}", []).append(float(v))
@@ -268,8 +280,8 @@ def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print)
         for name in methods:
             out = _generate_windows(name, models.get(name), actor, test_w, gen_idx, gen)
             sc = [c for _, _, c in out]
-            lg, ft = rec(sc)
-            row = _action_row(lg, ft, test_w.action[gen_idx], f_ref_tr, f_ref_te, rng, _foot(data, sc))
+            lg, ft, fh = rec.with_foot(sc)
+            row = _action_row(lg, ft, test_w.action[gen_idx], f_ref_tr, f_ref_te, rng, fh)
             if name in MACVAE_METHODS or name == "actor":
                 for k, v in row.items():
                     add(f"action.{name}.{k}", v)
@@ -284,7 +296,7 @@ def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print)
             if r == 0:
                 curves[name] = np.nanmean(tcurves, 0)
         log(f"evaluate: repetition {r + 1}/{settings.reps} action+transition in {time.time() - tr:.0f}s")
-        if _out_of_time(settings, r, t_sec, 0.55):
+        if _out_of_time(settings, r, t_sec, 0.3, t0):
             log(f"evaluate: time budget: action+transition stop after {r + 1} repetitions")
             break
     reps_done = r + 1
@@ -299,7 +311,7 @@ def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print)
     results = {k: metrics.mean_interval(v) for k, v in per_rep.items()}
     if data.segment_frames:
         results.update(segment_section(data, rec, actor, settings, rng, gen, log))
-    results.update(long_term(data, rec, models, settings, rng, gen, real, log))
+    results.update(long_term(data, rec, models, settings, rng, gen, real, log, run_start=t0))
     long_reps = results.pop("_long_reps", 0)
     results["meta"] = {"settings": asdict(settings),
                        "reps_done": {"action_transition": reps_done, "long_term": long_reps},
