@@ -120,7 +120,11 @@ const modelSlot = document.createElement('div');
 bar.append(modelSlot);
 if (!embed) document.querySelector('.topbar')?.after(bar);
 const smplh = embed ? null : new SmplhLoader(bar, {
-  setBody: (b) => { viewer.setBody(b); app.body = b; },
+  setBody: (b) => {
+    viewer.setBody(b);
+    app.body = b;
+    setStatus(`Body "${b.name}" (${b.positions.length / 3} vertices); the timeline and its motion are unchanged.`);
+  },
   fallbackBody: () => defaultBody,
 });
 let picker: ModelPicker | null = null;
@@ -139,7 +143,7 @@ function afterStart(): void {
 function openLocal(pick: LocalPick): void {
   const keep = app.timeline;
   app.dispose();
-  app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: Promise.resolve(null), els, source: Promise.resolve(pick.source), initialTimeline: keep });
+  app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: Promise.resolve(null), els, source: Promise.resolve(pick.source), initialTimeline: keep.segments.length ? keep : undefined });
   app.body = smplh?.current ?? viewer.body;
   appReady = app.start().then(afterStart);
 }
