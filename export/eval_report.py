@@ -207,6 +207,23 @@ def write_report(res: dict, out: str | Path) -> None:
               "![transition FID per step](eval/long_term_transition_fid.png)", "",
               "## Ablations", "", "Rows macvae (PrevNet on the last 4 frames, separate latents), macvae_prevnet_all, "
               "macvae_shared_latent and macvae_zero_canon in the tables above.", ""]
+    rc = meta.get("recognizer", {}).get("config", {})
+    lines += ["## Protocol and where it differs from the paper's", "",
+              f"- Recognizer: GRU {rc.get('layers', '?')} layers x {rc.get('hidden', '?')} hidden (official 4 x 256) on the "
+              "22 body joints relative to the first frame's pelvis, additionally turned so the first frame faces -Y; "
+              "30-d tanh penultimate layer = FID features. Trained on the train split's single-action segments "
+              "(mirrored copies included), best validation epoch kept. On this 2-core CPU one 64 x 80-frame training "
+              "batch took 1.19 s at 4 x 256 and 0.27 s at 2 x 128 (measured under load), so the official size would "
+              "have had about a quarter of the epochs in the same time.",
+              "- Windows: every crop of a boundary is a sample (the corpus has up to 4 crops per label boundary), so "
+              "the test windows hold fewer distinct transitions than windows.",
+              "- Multimodality averages over the labels present (the official code divides by all labels).",
+              "- Long-term label sequences are random walks over the (previous, next) pairs of the test windows, "
+              "with each label's mean test transition/action length; when the pairs alternate between two labels, "
+              "odd and even steps carry different labels, so compare steps of equal parity (the check uses steps 2 "
+              "and 20).",
+              "- Foot height uses the lowest of the ankle and foot (ball) joints, not mesh vertices; the real test "
+              "value is the reference for where the ground is.", ""]
     if meta.get("notes"):
         lines += ["## Notes", ""] + [f"- {n}" for n in meta["notes"]] + [""]
     (out / "eval.md").write_text("\n".join(lines) + "\n")
