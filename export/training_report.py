@@ -23,10 +23,17 @@ def read_run(run_dir: str) -> dict:
     if start is None:
         raise ValueError(f"training_report: {log_path} has no start event")
     done = [e for e in events if e.get("event") == "done"]
-    walls = [e.get("wall_s_this_session", 0.0) for e in done]
     curve = [json.loads(x) for x in open(curve_path) if x.strip()]
+    # wall-clock: per session (split at resume events) the largest wall time logged, summed
+    sessions, cur = [], 0.0
+    for e in events:
+        if e.get("event") == "resume":
+            sessions.append(cur)
+            cur = 0.0
+        cur = max(cur, float(e.get("wall_s", e.get("wall_s_this_session", 0.0))))
+    sessions.append(cur)
     return {"name": os.path.basename(os.path.normpath(run_dir)), "start": start,
-            "done": done[-1] if done else None, "wall_s": sum(walls), "curve": curve}
+            "done": done[-1] if done else None, "wall_s": sum(sessions), "curve": curve}
 
 
 def describe(cfg: dict) -> str:
