@@ -8,6 +8,7 @@
  *   benchChromium(...)                             WASM rows per thread count (a fresh page each, as
  *                                                  onnxruntime-web fixes its threads at init), WebGPU
  *                                                  where offered, WASM SIMD peak, memory.
+ *   benchWebgpu(...)                               WebGPU rows alone (e.g. with SWIFTSHADER_WEBGPU_ARGS).
  */
 import fs from 'node:fs';
 import http from 'node:http';
@@ -93,15 +94,26 @@ export async function benchChromium(browser, cfg, log = () => {}) {
       await page.context().close();
     }
   }
+  out.webgpu = await benchWebgpu(browser, { ...cfg, batches: [1, 4] }, 'ort-web-webgpu-chromium');
+  out.rows.push(...out.webgpu.rows);
+  return out;
+}
+
+/** WebGPU rows on the files named by cfg.webgpuKeys, or { available: false, notes } where no adapter. */
+export async function benchWebgpu(browser, cfg, runtime) {
   const page = await openBench(browser, cfg.url);
   try {
     const files = Object.fromEntries(Object.entries(cfg.files).filter(([k]) => cfg.webgpuKeys.includes(k)));
-    out.webgpu = await page.evaluate((c) => window.runWebgpu(c), { manifest: cfg.manifest, files, batches: [1, 4], reps: cfg.reps, warmup: cfg.warmup });
-    out.rows.push(...out.webgpu.rows);
+    const res = await page.evaluate((c) => window.runWebgpu(c), { manifest: cfg.manifest, files, batches: cfg.batches, reps: cfg.reps, warmup: cfg.warmup });
+    res.rows = res.rows.map((r) => ({ ...r, runtime }));
+    return res;
   } catch (e) {
-    out.webgpu = { available: false, notes: [`WebGPU run failed: ${e.message.slice(0, 300)}`], rows: [] };
+    return { available: false, notes: [`WebGPU run failed: ${e.message.slice(0, 300)}`], rows: [] };
   } finally {
     await page.context().close();
   }
-  return out;
 }
+
+/** Flags that give headless Chromium a software (SwiftShader) WebGPU adapter: a correctness and
+ *  CPU-emulation check of the WebGPU path, not a user's GPU speed. */
+export const SWIFTSHADER_WEBGPU_ARGS = ['--enable-unsafe-webgpu', '--use-webgpu-adapter=swiftshader', '--enable-features=Vulkan'];

@@ -64,7 +64,7 @@ export function renderMarkdown(rep) {
     L.push(`| ${r.runtime}${r.page_default ? ' (page default)' : ''} | ${r.model} | ${r.variant} | ${r.batch} | ${r.threads || 'gpu'} | ${f(r.median_ms)} | ${f(r.min_ms)} | ${f(r.max_ms)} | ${f(g, 1)} | ${f(c, 1)} | ${g && c ? f((100 * g) / c, 0) + '%' : '-'} | ${f(r.create_ms, 0)} |`);
   }
   L.push('');
-  if (rep.chromium && !rep.chromium.webgpu_available) L.push(`WebGPU: not offered by this Chromium (${(rep.notes ?? []).filter((n) => n.startsWith('WebGPU')).join('; ') || 'no adapter'}); no WebGPU rows.\n`);
+  if (rep.chromium && !rep.chromium.webgpu_available) L.push(`WebGPU: not offered by this Chromium (${(rep.notes ?? []).filter((n) => n.startsWith('WebGPU')).join('; ') || 'no adapter'}); no hardware WebGPU rows.${rep.webgpu_swiftshader?.available ? ` With ${rep.webgpu_swiftshader.flags.join(' ')} it offers a SwiftShader (CPU-emulated) adapter: the ort-web-webgpu-swiftshader rows show the WebGPU path runs, at emulation speed, not a GPU's.` : ''}\n`);
   // FLOPs and ceilings
   L.push('## FLOPs per step and ceilings');
   L.push('');

@@ -1,5 +1,5 @@
 /**
- * npm run bench [-- --models public/models] [--reps 20] [--warmup 3] [--quick] [--skip node,chromium,first-frame,cpu]
+ * npm run bench [-- --models public/models] [--reps 20] [--warmup 3] [--quick] [--skip node,chromium,webgpu-swiftshader,first-frame,cpu]
  *
  * One MACVAE step (batch 1 and 4) and one ACTOR step on: onnxruntime-web WASM in Node (1 and 2
  * threads), onnxruntime-node native (1 and 2), onnxruntime-web WASM in headless Chromium on our
@@ -18,7 +18,7 @@ import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
 import { benchNode } from './node.mjs';
-import { benchChromium, startServer, withBrowser } from './chromium.mjs';
+import { SWIFTSHADER_WEBGPU_ARGS, benchChromium, benchWebgpu, startServer, withBrowser } from './chromium.mjs';
 import { buildApp, distBytes, firstFrame } from './firstFrame.mjs';
 import { measurePeak } from './wasm_peak/peak.mjs';
 import { renderMarkdown } from './report.mjs';
@@ -131,6 +131,23 @@ if (!skip.has('chromium') || !skip.has('first-frame')) {
   });
 }
 if (built) fs.rmSync(built, { recursive: true, force: true });
+
+if (!skip.has('chromium') && !skip.has('webgpu-swiftshader')) {
+  // A software WebGPU adapter (extra flags): checks the WebGPU path runs; CPU-emulated, not GPU speed.
+  await withBrowser(async (browser) => {
+    const server = await startServer({ roots: { '/bench/': path.join(ROOT, 'bench'), '/ort/': path.join(ROOT, 'node_modules/onnxruntime-web/dist'), '/models/': modelsDir, '/variants/': variantsDir } });
+    try {
+      const urls = Object.fromEntries(Object.entries(files).map(([k, p]) => [k, (p.startsWith(modelsDir) ? '/models/' : '/variants/') + path.basename(p)]));
+      log('chromium WebGPU on SwiftShader ...');
+      const res = await benchWebgpu(browser, { url: server.url, manifest, files: urls, webgpuKeys: Object.keys(files).filter((k) => k.endsWith('.bundle')), batches: [1], reps: Math.min(reps, 5), warmup: 1 }, 'ort-web-webgpu-swiftshader');
+      out.rows.push(...res.rows);
+      out.notes.push(...(res.notes ?? []).map((n) => `SwiftShader WebGPU: ${n}`));
+      out.webgpu_swiftshader = { available: res.available, flags: SWIFTSHADER_WEBGPU_ARGS };
+    } finally {
+      await server.close();
+    }
+  }, { extraArgs: SWIFTSHADER_WEBGPU_ARGS });
+}
 
 if (!skip.has('cpu')) {
   try {
