@@ -55,6 +55,28 @@ export function renderMarkdown(rep) {
   tgt('default models together (manifest files)', 10, rep.model_bytes?.total / 1e6, 'MB');
   if (rep.first_frame_ms === null || rep.first_frame_ms === undefined) L.push(`\nFirst frame not measured: ${rep.first_frame?.reason ?? 'skipped'}`);
   L.push('');
+  // reading
+  {
+    L.push('## Reading');
+    L.push('');
+    const ch = (v, th = 1, b = 1) => find(rows, { runtime: 'ort-web-wasm-chromium', model: 'macvae', batch: b, variant: v, threads: th });
+    const base = ch('plain') ? 'plain' : 'bundle';
+    const a = ch(base), b = ch('fast');
+    const fa = rep.flops?.[`macvae.${base}.b1`], fb = rep.flops?.[`macvae.fast.b1`];
+    if (a && b && fa && fb) {
+      L.push(`- Exact fast form (export/fast_attention.py): MACVAE step ${f(fa / 1e6, 0)} -> ${f(fb / 1e6, 0)} MFLOP (${f(fa / fb, 2)}x fewer); Chromium 1-thread WASM median ${f(a.median_ms, 1)} -> ${f(b.median_ms, 1)} ms (${f(a.median_ms / b.median_ms, 2)}x), min ${f(a.min_ms, 1)} -> ${f(b.min_ms, 1)} ms.`);
+      const c = ceilingOf(b, rep);
+      if (c) {
+        const pct = (100 * fb) / b.min_ms / 1e6 / c;
+        L.push(`- At its least disturbed run the fast step reaches ${f(fb / b.min_ms / 1e6, 1)} GFLOP/s in Chromium WASM, ${f(pct, 0)}% of the measured SIMD128 mul+add ceiling (${f(c, 1)} GFLOP/s, itself measured under the same load). Convolutions and MatMuls take over 90% of the step's kernel time (onnxruntime profile), so the rest of the gap is GEMM efficiency at these small shapes (L ~ 70 rows) and preemption; fewer FLOPs (the 315x315x5 postprocessor convolution is the largest part) or an idle machine are what is left.`);
+      }
+    }
+    const d1 = find(rows, { runtime: 'ort-web-wasm-chromium', model: 'macvae', batch: 1, variant: 'bundle', threads: 1 });
+    const dd = find(rows, { runtime: 'ort-web-wasm-chromium', model: 'macvae', batch: 1, variant: 'bundle', page_default: true });
+    if (d1 && dd) L.push(`- Threads: the page default (${dd.threads} WASM threads, cross-origin isolated) ran the bundle step in ${f(dd.median_ms, 1)} ms median vs ${f(d1.median_ms, 1)} ms on 1 thread here: with the 2 cores oversubscribed by training jobs (load average ${rep.machine?.loadavg_start?.[0]?.toFixed(0)}), every parallel section waits for its slowest, descheduled thread. On an idle machine threads should help; the app could time 1 vs N threads during its warm-up and keep the faster, as it already does for WASM vs WebGPU.`);
+    L.push('- fp16 / int8: not shipped. Their effect on FID and accuracy needs export/evaluate.py to run the ONNX variants (it evaluates PyTorch checkpoints); without that the rule "within the 95% interval of fp32" cannot be checked. Their max output deviations from fp32 on random inputs are in the Python section (parity); they are listed here for size and speed only.');
+    L.push('');
+  }
   L.push('## Step times (ms)');
   L.push('');
   L.push('| runtime | model | variant | batch | threads | median | min | max | GFLOP/s | ceiling GFLOP/s | % of ceiling | session create |');
