@@ -272,7 +272,7 @@ export class App {
       this.modelFiles(m), this.opts.prefer,
       {
         progress: (msg) => this.status.info(`Model: ${msg}\u2026`),
-        restarted: (reason) => this.status.warn('The generator stopped and was restarted', [reason]),
+        restarted: (reason) => this.status.notice('The generator stopped and was restarted', [reason]),
         loaded: (info) => {
           const warm = Object.entries(info.warmupMs).map(([k, v]) => `${k} ${v!.toFixed(0)} ms`).join(', ');
           this.status.info(`Model ready on ${info.backend}${info.backend === 'wasm' ? ` (${info.threads} thread${info.threads > 1 ? 's' : ''})` : ''}; warm-up step ${warm}.`, info.notes);

@@ -108,4 +108,32 @@ describe('export and errors', { timeout: 400_000 }, () => {
     await app.screenshot(page, 'app-corrupt-model');
     await page.close();
   });
+
+  it('a worker that dies mid-sequence is restarted; the step is retried and the sequence completes', async (t) => {
+    const { page, errors } = await openFresh(app);
+    const labels = await page.$$eval('.palette-chip', (els) => els.map((e) => e.dataset.label));
+    await page.locator('.palette-chip').nth(0).focus();
+    await page.keyboard.press('Enter');
+    await waitGenerated(page, 1);
+    // Add two chips and, while step 2 is in the worker, kill it the way a crash does
+    // (terminate + an error event).
+    await page.evaluate(async (ls) => {
+      const a = window.__multiact.app;
+      a.insert(ls[1], 1);
+      a.insert(ls[2], 2);
+      await new Promise((r) => setTimeout(r, 0)); // the step request is posted by now
+      a.client.worker.terminate();
+      a.client.worker.onerror(new ErrorEvent('error', { message: 'RuntimeError: simulated crash' }));
+    }, labels);
+    await waitGenerated(page, 3);
+    const restarts = await page.evaluate(() => window.__multiact.app.client.restarts);
+    const msg = await page.evaluate(() => window.__multiact.genStatus().notice);
+    const tl = await page.evaluate(() => window.__multiact.timeline().segments.map((s) => s.label));
+    assert.deepEqual(tl, labels.slice(0, 3));
+    assert.deepEqual(Object.values(await page.evaluate(() => window.__multiact.states())), ['ready', 'ready', 'ready']);
+    t.diagnostic(`restarts after the crash: ${restarts}; message: ${msg}`);
+    assert.equal(restarts, 1);
+    assert.match(msg, /generator worker crashed: RuntimeError: simulated crash; restarted it and retrying the step/);
+    assert.deepEqual(errors, []);
+  });
 });
