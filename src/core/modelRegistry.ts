@@ -35,8 +35,8 @@ export interface ModelSource {
 export const DEFAULT_MODEL = 'default';
 
 export const KNOWN_MODELS: readonly ModelFolder[] = [
-  { id: DEFAULT_MODEL, title: 'Bundled model (trained on Bandai-Namco mocap)', url: 'models/', manifestIds: [] },
-  { id: 'official', title: 'Official MultiAct (your converted checkpoint)', url: 'models/official/', manifestIds: ['multiact-official'] },
+  { id: DEFAULT_MODEL, title: 'Bundled model (models/)', url: 'models/', manifestIds: [] },
+  { id: 'official', title: 'Official MultiAct, converted (models/official/)', url: 'models/official/', manifestIds: ['multiact-official'] },
 ];
 
 const ID_RE = /^[A-Za-z0-9._-]{1,64}$/;
