@@ -18,7 +18,7 @@ import type { Viewer } from '../viewer/Viewer';
 import { Autosave } from './autosave';
 import { EmbedApi, embedCode } from './embed';
 import { Inspector } from './Inspector';
-import { nowLabel, spanAt, spans, totalFrames, type Span } from './layout';
+import { nowLabel, spanIndexAt, spans, totalFrames, type Span } from './layout';
 import { Palette } from './Palette';
 import { ScrubBar } from './ScrubBar';
 import { StatusLine } from './StatusLine';
@@ -470,14 +470,15 @@ export class App {
   }
 
   private onFrame(frame: number): void {
+    // Runs on every played frame: allocation-free unless the segment under the playhead changes.
     this.scrub?.setFrame(frame);
-    const at = spanAt(this.spans, frame);
-    const key = at ? at.span.index * 2 + (at.inTransition ? 1 : 0) : -1;
+    const i = spanIndexAt(this.spans, frame);
+    const key = i < 0 ? -1 : i * 2 + (frame < this.spans[i].actionStart ? 1 : 0);
     if (key !== this.nowKey) {
       this.nowKey = key;
       this.els.now.textContent = nowLabel(this.spans, frame);
       this.view?.root.querySelectorAll('.seg.playing').forEach((e) => e.classList.remove('playing'));
-      if (at) this.view?.root.querySelector(`.seg[data-id="${CSS.escape(at.span.id)}"]`)?.classList.add('playing');
+      if (i >= 0) this.view?.root.querySelector(`.seg[data-id="${CSS.escape(this.spans[i].id)}"]`)?.classList.add('playing');
     }
   }
 

@@ -18,6 +18,9 @@ export class ScrubBar {
   private planned = 0;
   private frame = 0;
   private pointer: number | null = null;
+  /** Per-frame style and ARIA strings, built at layout so playback allocates nothing per frame. */
+  private headX: string[] = [];
+  private frameText: string[] = [];
 
   constructor(container: HTMLElement, private events: ScrubEvents) {
     const doc = container.ownerDocument;
@@ -77,19 +80,24 @@ export class ScrubBar {
         this.ticks.append(t);
       }
     }
+    if (planned !== this.planned || pxPerFrame !== this.pxPerFrame || this.headX.length === 0) {
+      this.headX = Array.from({ length: planned + 1 }, (_, f) => `translateX(${f * pxPerFrame}px)`);
+      this.frameText = Array.from({ length: planned + 1 }, (_, f) => String(f));
+    }
     this.planned = planned;
     this.available = available;
     this.pxPerFrame = pxPerFrame;
     this.root.style.width = `${Math.max(planned, 1) * pxPerFrame}px`;
     this.generated.style.width = `${available * pxPerFrame}px`;
     this.root.setAttribute('aria-valuemax', String(Math.max(0, available - 1)));
-    this.setFrame(this.frame);
+    this.setFrame(this.frame, true);
   }
 
-  /** Moves the playhead (called on every viewer frame: no allocation beyond the style strings). */
-  setFrame(frame: number): void {
+  /** Moves the playhead (called on every viewer frame; allocates nothing for laid-out frames). */
+  setFrame(frame: number, force = false): void {
+    if (frame === this.frame && !force) return;
     this.frame = frame;
-    this.head.style.transform = `translateX(${frame * this.pxPerFrame}px)`;
-    this.root.setAttribute('aria-valuenow', String(frame));
+    this.head.style.transform = this.headX[frame] ?? `translateX(${frame * this.pxPerFrame}px)`;
+    this.root.setAttribute('aria-valuenow', this.frameText[frame] ?? String(frame));
   }
 }

@@ -31,16 +31,22 @@ export function totalFrames(sp: readonly Span[]): number {
   return sp.length ? sp[sp.length - 1].end : 0;
 }
 
-/** The span holding frame f and whether f is in its transition; null past the end. */
-export function spanAt(sp: readonly Span[], f: number): { span: Span; inTransition: boolean } | null {
+/** Index of the span holding frame f, -1 past the end (allocation-free: used on every frame). */
+export function spanIndexAt(sp: readonly Span[], f: number): number {
   let lo = 0, hi = sp.length - 1;
   while (lo <= hi) {
     const mid = (lo + hi) >> 1;
     if (f < sp[mid].start) hi = mid - 1;
     else if (f >= sp[mid].end) lo = mid + 1;
-    else return { span: sp[mid], inTransition: f < sp[mid].actionStart };
+    else return mid;
   }
-  return null;
+  return -1;
+}
+
+/** The span holding frame f and whether f is in its transition; null past the end. */
+export function spanAt(sp: readonly Span[], f: number): { span: Span; inTransition: boolean } | null {
+  const i = spanIndexAt(sp, f);
+  return i < 0 ? null : { span: sp[i], inTransition: f < sp[i].actionStart };
 }
 
 /** Text for the "now playing" line: "wave", or "walk → wave (transition)". */
