@@ -17,6 +17,7 @@ import argparse
 import hashlib
 import json
 import math
+import os
 import sys
 import time
 from collections import Counter, defaultdict
@@ -155,6 +156,7 @@ def build(data: Path, out: Path, body_path: Path, reports: Path | None) -> dict:
     from .bodyasset import load_body
 
     t_start = time.time()
+    cpu_start = time.process_time()
     body = load_body(body_path)
     rest = body.rest_joints.astype(np.float64)
     sole_y = float(body.positions[:, 1].min())
@@ -249,6 +251,8 @@ def build(data: Path, out: Path, body_path: Path, reports: Path | None) -> dict:
     build_s = time.time() - t_start
     _log(f"wrote {out} ({motion.shape[0]} frames, {len(wins)} windows) in {build_s:.0f} s")
     timings["build_s"] = round(build_s, 1)
+    timings["cpu_s"] = round(time.process_time() - cpu_start, 1)
+    timings["load_average_end"] = [round(x, 1) for x in os.getloadavg()]
     if reports is not None:
         from .corpus_report import write_reports
         write_reports(out, reports, timings)

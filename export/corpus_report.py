@@ -170,7 +170,9 @@ def to_markdown(r: dict) -> str:
            f"- Labels ({len(c['labels'])}): {', '.join(c['labels'])}.",
            f"- Styles ({len(c['styles'])}): {', '.join(c['styles'])}.",
            f"- Single-action segments (real): {c['single_action_segments_real']}, of which `stand`: "
-           f"{c['stand_segments_real']}.", ""]
+           f"{c['stand_segments_real']}. Few rests: in dataset 2 a hand is up most of the time (the clips are cut "
+           "around each repetition, and the still moments are holds with the hand raised, which do not count as "
+           "rest), so `stand` comes mostly from the short pauses between repetitions and from dataset 1.", ""]
     md += ["## Retargeting", "",
            f"Per clip ({rt['clips']} clips), joint position error of our body vs the source joints scaled by leg length "
            "(20 mapped joints):", "",
@@ -190,6 +192,19 @@ def to_markdown(r: dict) -> str:
            _table([[x["clip"], round(x["mpjpe_cm"], 2), round(x["max_err_cm"], 2), x["worst_joint"]] for x in rt["worst_clips"]],
                   ["clip", "mean (cm)", "max (cm)", "worst joint"]), "",
            "Mean error per content: " + ", ".join(f"{k} {v}" for k, v in rt["per_content_mean_mpjpe_cm"].items()) + ".", ""]
+    mean_err = rt["mpjpe_cm"].get("mean", float("nan"))
+    bl = r.get("bone_lengths") or {}
+
+    def diff(name: str) -> str:
+        v = bl.get(name)
+        return f"{abs(v['body'] - v['source']) * 100:.0f} cm {'more' if v['body'] > v['source'] else 'less'}" if v else "?"
+    md += [f"Target mean joint error under 3 cm over all clips: {'met' if mean_err < 3 else 'not met'} "
+           f"(mean {mean_err:.2f} cm). With bone directions matched exactly, what remains is where the two skeletons put "
+           f"their joints: compared with the scaled source, our neck -> head bone is {diff('neck -> head')}, the hip "
+           f"width {diff('hip width')}, the shoulder width {diff('shoulder width')} and pelvis -> neck "
+           f"{diff('pelvis -> neck')} (table below). The synthetic round trip in export/tests/test_retarget.py (same "
+           "proportions) recovers every rotation and position to 1e-6, so the residual here measures proportions, not "
+           "the solver; a smaller figure needs a body with the source's proportions.", ""]
     if r.get("bone_lengths"):
         md += ["Why the error is not smaller: bone directions are matched exactly, so the error is the difference in "
                "proportions and joint placement between the two skeletons (lengths in m, source scaled by leg length):", "",
@@ -209,7 +224,9 @@ def to_markdown(r: dict) -> str:
                _table([[f"{b['from_cm']}-{b['to_cm']}", b["count"]] for b in g["hist_max_gap"]], ["max(root, pose) gap (cm)", "junctions"]), ""]
     md += ["Threshold: the gesture gaps have a mode at 0.5-1 cm and a second cluster at 5-20 cm (clips cut at different "
            "points); the histogram thins out between 3 and 5 cm, and 3 cm keeps the first mode and its tail. Locomotion "
-           "junctions are never continuous (the turn-arounds were cut out). Every window stores the largest gap it "
+           "junctions are never continuous (the turn-arounds were cut out). A joined seam is still larger than an "
+           "ordinary frame step of a gesture at rest (median step 0.08 cm against a median continuous gap of about "
+           "1 cm), a small pop inside the transition of a junction window. Every window stores the largest gap it "
            "crosses (`gap_root_cm`, `gap_pose_cm`), so a stricter cut is one filter away.", ""]
     md += ["## Windows [S_p, T, S_c]", "",
            f"Total {w['total']} (" + ", ".join(f"{k}: {v}" for k, v in w["per_source"].items()) + f"); crossing a junction: "
