@@ -146,7 +146,7 @@ def standing_frame(pelvis_height: float) -> list[float]:
 MAX_DEFAULT_ACTION = 80   # frames: leaves >= 30 frames of S_p beside the transition in the window
 
 
-def bundle_stats(corpus_path: str) -> BundleStats:
+def bundle_stats(corpus_path: str, window_kind: str | None = None) -> BundleStats:
     """Manifest statistics from the corpus TRAINING split (docs/corpus_format.md).
 
     default_lengths[label]: transition = mean len_t of the training windows whose S_c has that label
@@ -154,13 +154,16 @@ def bundle_stats(corpus_path: str) -> BundleStats:
     label's training segments; rounded, action clipped to [10, MAX_DEFAULT_ACTION].
     pairs_seen: (label_p, label_c) counts over the training windows (mirrored copies included).
     neutral_pose: the medoid of the middle frames of the training `stand` segments (not mirrored),
-    face-front canonicalized about itself with its height kept."""
+    face-front canonicalized about itself with its height kept.
+    window_kind: only windows of that corpus kind ("phase" | "junction"; None = all) count, e.g.
+    "phase" for models trained on a corpus build that had no junction windows yet."""
     import torch
 
     from .corpus_data import load_corpus
     from .train import canonical_segments
     c = load_corpus(corpus_path)
-    wins = [c.windows[i] for i in c.window_indices("train")]
+    widx = c.window_indices("train", kind=window_kind) if window_kind else c.window_indices("train")
+    wins = [c.windows[i] for i in widx]
     if not wins:
         raise ValueError(f"bundle.bundle_stats: {corpus_path} has no training windows")
     all_t = float(np.mean([w["len_t"] for w in wins]))
@@ -174,7 +177,10 @@ def bundle_stats(corpus_path: str) -> BundleStats:
             segs = [c.segments[i]["length"] for i in c.segment_indices("train", label=lab)]
             act = float(np.mean(segs)) if segs else float(np.mean([w["len_c"] for w in wins]))
         lengths[lab] = {"transition": int(round(trans)), "action": int(np.clip(round(act), 10, MAX_DEFAULT_ACTION))}
-    pairs = [{"prev": p, "next": n, "count": int(k)} for (p, n), k in c.pairs("train").items()]
+    counts: dict[tuple[str, str], int] = {}
+    for w in wins:
+        counts[(w["label_p"], w["label_c"])] = counts.get((w["label_p"], w["label_c"]), 0) + 1
+    pairs = [{"prev": p, "next": n, "count": k} for (p, n), k in sorted(counts.items())]
     stand = c.segment_indices("train", mirrored=False, label="stand")
     if not stand:
         raise ValueError(f"bundle.bundle_stats: {corpus_path} has no training 'stand' segment")
@@ -192,6 +198,38 @@ def bundle_stats(corpus_path: str) -> BundleStats:
                   f"MakeHuman body at 20 fps: {n_train} training windows [S_p, T, S_c] (MACVAE) and "
                   f"{n_segs} single-action segments (ACTOR), mirrored copies included")
     return BundleStats(list(c.labels), list(c.styles), lengths, pairs, neutral.double().tolist(), trained_on)
+
+
+def _training_record(ckpt: str) -> dict:
+    """What a checkpoint was trained on: its saved 'data' record, else the run log's start event."""
+    from .models import read_checkpoint
+    rec = dict(read_checkpoint(ckpt).get("data") or {})
+    log = os.path.join(os.path.dirname(ckpt), "log.txt")
+    if "train_examples" not in rec and os.path.isfile(log):
+        with open(log) as f:
+            start = next((json.loads(x) for x in f if '"event": "start"' in x), {})
+        if "train" in start:
+            rec["train_examples"] = int(start["train"])
+    return rec
+
+
+def with_training_record(stats: BundleStats, macvae_ckpt: str, actor_ckpt: str) -> BundleStats:
+    """pairs_seen and trained_on from what the checkpoints record about their training data (when
+    they do), so a corpus rebuilt after training does not misdescribe the models."""
+    mac, act = _training_record(macvae_ckpt), _training_record(actor_ckpt)
+    pairs = stats.pairs_seen
+    if mac.get("pairs"):
+        pairs = [{"prev": k.split("|")[0], "next": k.split("|")[1], "count": int(v)}
+                 for k, v in sorted(mac["pairs"].items())]
+    trained_on = stats.trained_on
+    if "train_examples" in mac and "train_examples" in act:
+        trained_on = (f"Bandai-Namco-Research-Motiondataset 1 and 2 (CC BY-NC 4.0), retargeted to the CC0 "
+                      f"MakeHuman body at 20 fps: MACVAE on {mac['train_examples']} training windows "
+                      f"[S_p, T, S_c], ACTOR on {act['train_examples']} single-action training crops "
+                      "(mirrored copies included)")
+    out = BundleStats(stats.labels, stats.styles, stats.default_lengths, pairs, stats.neutral_pose, trained_on)
+    out.validate()
+    return out
 
 
 def write_dev_bundle(out_dir: str, body_path: str) -> dict:
@@ -248,6 +286,7 @@ def write_bundle(out_dir: str, macvae_ckpt: str, actor_ckpt: str, stats: BundleS
     body_in_bundle = os.path.join(out_dir, "body.bin")
     if os.path.abspath(body_path) != os.path.abspath(body_in_bundle):
         shutil.copyfile(body_path, body_in_bundle)
+    stats = with_training_record(stats, macvae_ckpt, actor_ckpt)
     m = build_manifest(bundle_id, entries, stats, body_in_bundle)
     write_manifest(out_dir, m)
     if fixtures_dir:
@@ -270,6 +309,7 @@ def main(argv=None) -> None:
     ap.add_argument("--fixtures", default="tests/fixtures")
     ap.add_argument("--id", default="bandai-namco-default")
     ap.add_argument("--plain", action="store_true", help="export the plain decoder instead of the fast form")
+    ap.add_argument("--window-kind", choices=["phase", "junction"], help="corpus windows that count for the stats")
     args = ap.parse_args(argv)
     if args.dev:
         m = write_dev_bundle(args.dev, args.body)
@@ -277,7 +317,7 @@ def main(argv=None) -> None:
         return
     if not (args.macvae and args.actor):
         ap.error("--macvae and --actor checkpoints are required (or --dev DIR)")
-    stats = bundle_stats(args.corpus)
+    stats = bundle_stats(args.corpus, args.window_kind)
     m = write_bundle(args.out, args.macvae, args.actor, stats, args.body, args.fixtures, args.id,
                      fast=not args.plain)
     print(f"wrote {os.path.join(args.out, 'manifest.json')} with {len(m['labels'])} labels, "

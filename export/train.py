@@ -244,10 +244,19 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
                        **(extra_info or {})})
     model.train()
 
+    labels = list(model.config.labels)
+    pair_counts: dict[str, int] = {}
+    if model.config.kind == "macvae":  # what the bundle's pairs_seen must describe
+        for a, b in zip(train_data.prev_action.tolist(), train_data.action.tolist()):
+            key = f"{labels[a]}|{labels[b]}"
+            pair_counts[key] = pair_counts.get(key, 0) + 1
+    data_info = {"train_examples": len(train_data), "val_examples": len(val_data), "pairs": pair_counts,
+                 **(extra_info or {})}
+
     def save():
         save_checkpoint(ckpt, model, {"optimizer": opt.state_dict(), "step": step, "elapsed_s": elapsed,
                                       "rng": torch.get_rng_state(), "gen": gen.get_state(),
-                                      "lr": lr, "batch_size": batch_size, "seed": seed})
+                                      "lr": lr, "batch_size": batch_size, "seed": seed, "data": data_info})
 
     budget = minutes * 60.0
     t0, base, wall0 = time.process_time(), elapsed, time.time()
