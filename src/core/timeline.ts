@@ -198,13 +198,18 @@ export function redo(t: Timeline, h: History): { timeline: Timeline; history: Hi
   return { timeline, history: { past: [...h.past, next], future: h.future.slice(0, -1) } };
 }
 
+/** The style new chips get: "normal" when the model has it, else its first style, else ''. */
+export function defaultStyle(m: Pick<Manifest, 'styles'>): string {
+  return m.styles.includes('normal') ? 'normal' : m.styles[0] ?? '';
+}
+
 /** A new segment with the label's default lengths. */
 export function newSegment(t: Timeline, m: Manifest, label: string, seed: number, style?: string): Segment {
   const d = m.defaultLengths[label];
   if (!d) throw new Error(`timeline: unknown label ${show(label)} for model ${m.id}`);
   const transition = Math.min(d.transition, MAX_TRANSITION);
   return {
-    id: nextId(t), label, style: style ?? m.styles[0] ?? '',
+    id: nextId(t), label, style: style ?? defaultStyle(m),
     duration: Math.max(MIN_DURATION, Math.min(d.action, maxDuration(transition))), seed,
   };
 }
@@ -238,7 +243,7 @@ export function reconcile(raw: RawSegment[], m: Manifest, sourceModel?: string):
       return;
     }
     const label = r.label;
-    let style = m.styles[0] ?? '';
+    let style = defaultStyle(m);
     if (r.style !== undefined && r.style !== '' && r.style !== style) {
       if (typeof r.style === 'string' && m.styles.includes(r.style)) style = r.style;
       else problems.push(`chip ${n} (${label}): unknown style ${show(r.style)}, used ${show(style)}`);
