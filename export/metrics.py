@@ -7,6 +7,8 @@ no model and no corpus is needed.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from scipy import linalg, stats
 
@@ -42,7 +44,9 @@ def frechet_distance(mu1: np.ndarray, sigma1: np.ndarray, mu2: np.ndarray, sigma
             f"metrics.frechet_distance: shapes disagree: mu1 {mu1.shape}, mu2 {mu2.shape}, "
             f"sigma1 {s1.shape}, sigma2 {s2.shape}")
     diff = mu1 - mu2
-    covmean = linalg.sqrtm(s1 @ s2)
+    with warnings.catch_warnings():  # near-singular products are handled below, not warned about
+        warnings.simplefilter("ignore")
+        covmean = linalg.sqrtm(s1 @ s2)
     if not np.all(np.isfinite(covmean)):
         # Singular product: regularise both covariances a little (as the reference implementation).
         eps = 1e-6 * np.eye(d)
