@@ -77,3 +77,21 @@ def test_errors_name_source(bad, msg):
     with pytest.raises(BvhError, match=msg) as e:
         parse_bvh(bad, "clip.bvh")
     assert "clip.bvh" in str(e.value)
+
+
+def test_first_real_clip_if_the_data_is_here():
+    import tarfile
+    from pathlib import Path
+
+    arch = Path(__file__).resolve().parents[3] / "shared/data/bandai-namco/Bandai-Namco-Research-Motiondataset-1.tar.xz"
+    if not arch.exists():
+        pytest.skip(f"no Bandai-Namco archive at {arch}")
+    with tarfile.open(arch, "r:xz") as tar:
+        m = next(m for m in tar if m.name.endswith(".bvh"))
+        b = parse_bvh(tar.extractfile(m).read().decode(), m.name)
+    assert len(b.names) == 22 and b.names[1] == "Hips"
+    assert all(len(c) == 6 for c in b.channels)
+    assert b.fps == pytest.approx(30.0, rel=1e-4)
+    pos, _ = bvh_fk(b)
+    toes = pos[:, b.index("Toes_L"), 1]
+    assert 0.0 < np.percentile(toes, 5) < 10.0  # Y up, cm: the toes walk just above the floor
