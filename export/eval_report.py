@@ -84,6 +84,15 @@ def claims(res: dict) -> list[str]:
                 holds = None if None in (f, z, ref) else abs(f - ref) < abs(z - ref)
                 fig = f"step {last + 1}: face-front {_n(f)} m, zero {_n(z)} m, real test {_n(ref)} m"
             out.append(_claim(text, holds, fig))
+    fh = res.get("long_term.macvae.foot_height")
+    ref = _mean(res, "action.real_test.foot_height")
+    if fh:
+        last = len(fh) - 1
+        f = _mean(res, "long_term.macvae.foot_height", last)
+        out.append(_claim("Face-front MACVAE keeps the feet on the ground over the whole sequence "
+                          "(lowest foot joint within 5 cm of the real test height at the last step)",
+                          None if f is None or ref is None else abs(f - ref) <= 0.05,
+                          f"step {last + 1}: {_n(f)} m vs real {_n(ref)} m"))
     d, p, s = (_mean(res, f"transition.{k}.fid_test") for k in ("macvae", "macvae_prevnet_all", "macvae_shared_latent"))
     out.append(_claim("PrevNet on the last 4 frames beats PrevNet on the whole S_p (transition FID_test)",
                       None if d is None or p is None else d < p, f"{_n(d)} vs {_n(p)}"))
