@@ -39,9 +39,15 @@ async function fetchModel(f: ModelFile, id: number): Promise<Uint8Array> {
   return bytes;
 }
 
+/**
+ * WASM threads: one unless the page is isolated and the machine has cores to spare. On a 2-core
+ * machine a second thread made one MACVAE step 4-17x slower (reports/bench.md: 14.7 ms on one
+ * thread vs 249.5 ms on two, Chromium, under load), so half the cores, at most 4, and 1 on <= 2 cores.
+ */
 function threads(): number {
   if (!self.crossOriginIsolated) return 1;
-  return Math.max(1, Math.min(4, (self.navigator.hardwareConcurrency || 2)));
+  const cores = self.navigator.hardwareConcurrency || 2;
+  return cores <= 2 ? 1 : Math.min(4, Math.floor(cores / 2));
 }
 
 async function webgpuAvailable(): Promise<boolean> {
