@@ -155,6 +155,13 @@ def _json_safe(x):
     return x
 
 
+def main(argv: list[str] | None = None) -> None:
+    """Rewrite eval.md and the plots from an existing eval.json: python -m export.eval_report [reports]."""
+    import sys
+    out = Path((argv if argv is not None else sys.argv[1:] or ["reports"])[0])
+    write_report(json.loads((out / "eval.json").read_text()), out)
+
+
 def write_report(res: dict, out: str | Path) -> None:
     out = Path(out)
     (out / "eval").mkdir(parents=True, exist_ok=True)
@@ -179,7 +186,9 @@ def write_report(res: dict, out: str | Path) -> None:
         r = meta["recognizer"]
         lines += [f"Recognizer: {r.get('config', {}).get('layers')}-layer GRU, hidden {r.get('config', {}).get('hidden')}; "
                   f"val accuracy {r.get('val_acc', float('nan')):.3f}, test accuracy {r.get('test_acc', float('nan')):.3f}, "
-                  f"trained {r.get('train_minutes', float('nan')):.1f} min on CPU.", ""]
+                  f"trained {r.get('train_minutes', float('nan')):.1f} min on CPU ({r.get('epochs_run', '?')} epochs, "
+                  f"best validation epoch kept)." + (f" Trained on the {r['trained_on_corpus']}; accuracies above are "
+                  "on the current build's real val/test segments." if r.get("trained_on_corpus") else ""), ""]
     if meta.get("test_pairs"):
         lines += ["Test-split label pairs (previous -> next: windows), the long-term random walks follow them: " +
                   ", ".join(f"{a} -> {b}: {n}" for a, b, n in meta["test_pairs"]) + ".", ""]
@@ -266,3 +275,7 @@ def _check(value, threshold, op, text) -> dict:
         return {"pass": None, "value": value, "threshold": threshold, "text": text}
     ok = value <= threshold if op == "<=" else value >= threshold
     return {"pass": bool(ok), "value": value, "threshold": threshold, "op": op, "text": text}
+
+
+if __name__ == "__main__":
+    main()
