@@ -74,7 +74,7 @@ export class Inspector {
     this.help = el('div', 'insp-help');
     const h = el('h2', 'side-title');
     h.textContent = 'Chip';
-    const p = el('p', 'insp-note');
+    const p = el('p', 'insp-help-text');
     p.textContent = 'Select a chip on the timeline to change its style, length or take.';
     const keys = el('ul', 'insp-keys');
     for (const line of [
