@@ -37,9 +37,11 @@ async function loadRunner(d: string) {
 describe.skipIf(!dir)(`ortRunner on ${dir ? path.relative(ROOT, dir) : 'no bundle'}`, () => {
   it('reproduces the Python step vectors (macvae_step.json, actor_step.json)', async () => {
     const { m, runner } = await loadRunner(dir!);
+    let checked = 0;
     for (const kind of ['macvae', 'actor'] as const) {
-      const f = path.join(dir!, `${kind}_step.json`);
-      if (!fs.existsSync(f) || !modelOf(m, kind)) continue;
+      // The dev bundle carries its vectors; the committed bundle's are tests/fixtures/<kind>_step.json.
+      const f = [path.join(dir!, `${kind}_step.json`), path.join(ROOT, 'tests/fixtures', `${kind}_step.json`)].find((x) => fs.existsSync(x));
+      if (!f || !modelOf(m, kind)) continue;
       const v = JSON.parse(fs.readFileSync(f, 'utf8'));
       const B = v.batch as number;
       const ints = (k: string) => flat(v.inputs[k]);
@@ -58,7 +60,9 @@ describe.skipIf(!dir)(`ortRunner on ${dir ? path.relative(ROOT, dir) : 'no bundl
       for (let i = 0; i < want.length; i++) maxDiff = Math.max(maxDiff, Math.abs(out[i] - want[i]));
       console.log(`${kind}: max |web - python| = ${maxDiff.toExponential(2)} (tolerance ${v.tolerance})`);
       expect(maxDiff).toBeLessThan(v.tolerance);
+      checked++;
     }
+    expect(checked).toBeGreaterThan(0); // a bundle without any step vector is a failure, not a pass
     await runner.release();
   });
 
