@@ -5,9 +5,9 @@
  * the user ticks "keep on this device", and "Forget" deletes it. A wrong file leaves the current
  * body in place and says what is wrong (missing key, wrong shape) in this panel's status line.
  *
- * Honest limits: joint positions come from the file's J_regressor (rest shape, zero betas); the
- * pose correctives (posedirs) are parsed when present, but the viewer's GPU linear blend skinning
- * does not apply them; the status text says so.
+ * Honest limits: joint positions come from the file's J_regressor (rest shape, zero betas). The
+ * pose correctives (posedirs), when present, are applied before the viewer's GPU linear blend
+ * skinning (src/viewer/PoseCorrectives.ts); normals stay the rest normals. The status text says so.
  */
 import type { Body } from '../core/body';
 import { BodyStore } from '../core/bodyStore';
@@ -147,7 +147,7 @@ export class SmplhLoader {
     this.prompt.hidden = true;
     const n = body.positions.length / 3;
     const pd = body.posedirs
-      ? 'pose correctives (posedirs) are in the file but not applied: the viewer skins with linear blend skinning only'
+      ? 'pose correctives (posedirs) are in the file and applied before linear blend skinning'
       : 'the file has no pose correctives (posedirs)';
     const dropped = body.droppedWeight > 0.01 ? `; skin weights reduced to 4 per vertex (largest dropped ${body.droppedWeight.toFixed(2)})` : '';
     this.say(`Body: SMPL-H "${name}"${suffix}, ${n} vertices, joints from its J_regressor; ${pd}${dropped}. Parsed in ${(performance.now() - t0).toFixed(0)} ms, in this browser only.`);

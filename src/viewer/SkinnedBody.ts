@@ -5,12 +5,16 @@ import {
 import { validateBody, type Body } from '../core/body';
 import { FRAME_DIM, TRANS_OFFSET } from '../core/frame';
 import { NUM_JOINTS } from '../core/skeleton';
+import { PoseCorrectives } from './PoseCorrectives';
 import { quaternionFrom6d } from './quaternionFrom6d';
 
 /**
  * A Body as a three.js SkinnedMesh with 52 bones. The bone hierarchy reproduces the contract FK:
  * bone 0 at J_0 + x with the global orientation R0, bone j at offset J_j - J_P[j] with local rotation
  * R_j; the rest pose (identity rotations) is the bind pose, so bone inverses are translations by -J_j.
+ *
+ * With SMPL-H posedirs, each pose set here also writes the pose-corrected rest vertices into the
+ * position attribute (PoseCorrectives) before three.js skins them.
  *
  * Everything here is in the body/world frame of the contracts (Z up). Add `root` (the bone 0 holder)
  * and `mesh` to the viewer's Z-up scene-root group; the viewer alone converts to three.js Y-up.
@@ -24,6 +28,8 @@ export class SkinnedBody {
   /** Rest mesh height (body frame y extent), metres. */
   readonly restHeight: number;
   private readonly rest: Float32Array;
+  /** SMPL-H pose correctives, when the body has posedirs. */
+  readonly correctives: PoseCorrectives | null;
   private readonly qa = new Quaternion();
   private readonly qb = new Quaternion();
 
@@ -41,6 +47,9 @@ export class SkinnedBody {
     geometry.setAttribute('skinWeight', new Float32BufferAttribute(body.skinWeights, 4));
     if (!geometry.getAttribute('normal')) geometry.computeVertexNormals();
     geometry.computeBoundingBox();
+    this.correctives = body.posedirs
+      ? new PoseCorrectives(body, geometry.getAttribute('position') as BufferAttribute)
+      : null;
     this.restMinY = geometry.boundingBox!.min.y - body.restJoints[1];
     this.restHeight = geometry.boundingBox!.max.y - geometry.boundingBox!.min.y;
 
@@ -77,6 +86,7 @@ export class SkinnedBody {
     const J = this.rest;
     for (let j = 0; j < NUM_JOINTS; j++) this.bones[j].quaternion.identity();
     this.bones[0].position.set(J[0] + x, J[1] + y, J[2] + z);
+    this.correctives?.update(this.bones);
   }
 
   /**
@@ -102,6 +112,7 @@ export class SkinnedBody {
     for (let j = 0; j < NUM_JOINTS; j++) quaternionFrom6d(frames, o + 6 * j, this.bones[j].quaternion);
     const J = this.rest;
     this.bones[0].position.set(J[0] + frames[o + TRANS_OFFSET], J[1] + frames[o + TRANS_OFFSET + 1], J[2] + frames[o + TRANS_OFFSET + 2]);
+    this.correctives?.update(this.bones);
   }
 
   /** Pose blended between frames i0 and i1 (slerp rotations, lerp translation), weight t in [0,1]. */
@@ -120,6 +131,7 @@ export class SkinnedBody {
       J[1] + frames[a + 1] + (frames[b + 1] - frames[a + 1]) * t,
       J[2] + frames[a + 2] + (frames[b + 2] - frames[a + 2]) * t,
     );
+    this.correctives?.update(this.bones);
   }
 
   /** World (Z-up, contracts frame) position of joint j under the current pose; call after updateMatrixWorld. */

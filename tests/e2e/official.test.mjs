@@ -162,7 +162,7 @@ describe('official MultiAct folder and SMPL-H body', { timeout: 1_500_000 }, () 
     assert.equal(msg.error, false, msg.text);
     assert.match(msg.text, new RegExp(`${N} vertices`));
     assert.match(msg.text, /J_regressor/);
-    assert.match(msg.text, /posedirs\) are in the file but not applied/);
+    assert.match(msg.text, /posedirs\) are in the file and applied before linear blend skinning/);
     assert.equal(await page.locator('.smplh-prompt').isVisible(), false, 'the prompt goes once SMPL-H is loaded');
     assert.equal(await page.evaluate(() => window.__multiact.numFrames()), n, 'the motion is kept');
     assert.deepEqual((await page.evaluate(() => window.__multiact.timeline())).segments.map((s) => s.label), pick);
