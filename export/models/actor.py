@@ -11,12 +11,13 @@ canonicalized about itself: horizontally at the origin, facing fixed; its height
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import dataclass, field
 
 import torch
 import torch.nn as nn
 
 from . import layers as L
+from .configio import config_from_dict, config_to_dict
 
 Tensor = torch.Tensor
 
@@ -58,19 +59,11 @@ class ActorConfig:
         return self.d_model
 
     def to_dict(self) -> dict:
-        d = asdict(self)
-        d["labels"], d["styles"] = list(self.labels), list(self.styles)
-        return d
+        return config_to_dict(self)
 
     @classmethod
     def from_dict(cls, d: dict) -> "ActorConfig":
-        names = {f.name for f in fields(cls) if f.init}
-        unknown = set(d) - names - {"kind"}
-        if unknown:
-            raise ValueError(f"ActorConfig.from_dict: unknown keys {sorted(unknown)}")
-        if d.get("kind", "actor") != "actor":
-            raise ValueError(f"ActorConfig.from_dict: kind must be 'actor', got {d.get('kind')!r}")
-        return cls(**{k: v for k, v in d.items() if k in names})
+        return config_from_dict(cls, d, "actor")
 
 
 class Actor(nn.Module):

@@ -18,13 +18,14 @@ Output time f (the model's output, f = t - l_p): [T (l_t) | S_c (l_c) | zeros].
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Union
 
 import torch
 import torch.nn as nn
 
 from . import layers as L
+from .configio import config_from_dict, config_to_dict
 
 Tensor = torch.Tensor
 
@@ -83,19 +84,11 @@ class MACVAEConfig:
         return self.window if self.prevnet_frames == "all" else int(self.prevnet_frames)
 
     def to_dict(self) -> dict:
-        d = asdict(self)
-        d["labels"], d["styles"] = list(self.labels), list(self.styles)
-        return d
+        return config_to_dict(self)
 
     @classmethod
     def from_dict(cls, d: dict) -> "MACVAEConfig":
-        names = {f.name for f in fields(cls) if f.init}
-        unknown = set(d) - names - {"kind"}
-        if unknown:
-            raise ValueError(f"MACVAEConfig.from_dict: unknown keys {sorted(unknown)}")
-        if d.get("kind", "macvae") != "macvae":
-            raise ValueError(f"MACVAEConfig.from_dict: kind must be 'macvae', got {d.get('kind')!r}")
-        return cls(**{k: v for k, v in d.items() if k in names})
+        return config_from_dict(cls, d, "macvae")
 
 
 class MACVAE(nn.Module):
