@@ -17,6 +17,7 @@ import {
 } from '../core/modelRegistry';
 import { decodeRaw } from '../core/shareLink';
 import './modelBar.css';
+import { elementMaker } from './dom';
 
 export interface StartChoice {
   folder: ModelFolder;
@@ -124,12 +125,7 @@ export class ModelPicker {
 
   constructor(parent: HTMLElement, private host: ModelPickerHost, current: StartChoice, private win: Window = parent.ownerDocument.defaultView!) {
     const doc = parent.ownerDocument;
-    const el = <K extends keyof HTMLElementTagNameMap>(tag: K, cls: string, text?: string) => {
-      const e = doc.createElement(tag);
-      e.className = cls;
-      if (text !== undefined) e.textContent = text;
-      return e;
-    };
+    const el = elementMaker(doc);
     this.root = el('div', 'model-picker');
     this.root.setAttribute('role', 'group');
     this.root.setAttribute('aria-label', 'Model');

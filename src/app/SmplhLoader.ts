@@ -13,6 +13,7 @@ import type { Body } from '../core/body';
 import { BodyStore } from '../core/bodyStore';
 import { show } from '../core/manifest';
 import { parseSmplhNpz, type SmplhBody } from '../core/smplh';
+import { elementMaker } from './dom';
 
 export interface SmplhLoaderHost {
   /** Show the body in the viewer (keeps the motion). */
@@ -40,12 +41,7 @@ export class SmplhLoader {
 
   constructor(parent: HTMLElement, private host: SmplhLoaderHost, private store = new BodyStore()) {
     const doc = parent.ownerDocument;
-    const el = <K extends keyof HTMLElementTagNameMap>(tag: K, cls: string, text?: string) => {
-      const e = doc.createElement(tag);
-      e.className = cls;
-      if (text !== undefined) e.textContent = text;
-      return e;
-    };
+    const el = elementMaker(doc);
     this.root = el('div', 'smplh-loader');
     this.root.setAttribute('role', 'group');
     this.root.setAttribute('aria-label', 'Body');
