@@ -99,7 +99,7 @@ async function start(): Promise<void> {
   defaultBody = body;
   resolveBody({ body, bytes });
   const fell = c.problems.length ? `${c.problems.join('; ')}. ` : '';
-  setStatus(`${fell}Body "${body.name}" (${body.positions.length / 3} vertices). Drop an AMASS .npz on the view, or open one, to play it.`, fell ? 'error' : 'info');
+  setStatus(`${fell}Body "${body.name}" (${body.positions.length / 3} vertices) in its rest pose. Drop an AMASS .npz on the view, or open one, to play it.`, fell ? 'error' : 'info');
   await smplh?.restore();
   const motionUrl = params.get('motion');
   if (motionUrl) {
