@@ -28,8 +28,12 @@ function checkOut(frames: Float32Array, out: Float32Array | undefined, where: st
   return res;
 }
 
-/** Applies R' = M R (global orientation) and x' = M (x - o) to every frame; M is row-major 3x3. */
-function applyTransform(frames: Float32Array, M: Float64Array, o: ArrayLike<number>, out: Float32Array, where: string): void {
+/**
+ * Applies R' = M R (global orientation) and x' = M (x - pre) + post to every frame; M is row-major
+ * 3x3. Canonicalization uses pre = anchor translation, post = 0; its inverse pre = 0, post = origin.
+ */
+function applyTransform(frames: Float32Array, M: Float64Array, pre: ArrayLike<number>, post: ArrayLike<number>,
+  out: Float32Array, where: string, detail = ''): void {
   const T = frames.length / FRAME_DIM;
   for (let t = 0; t < T; t++) {
     const f = t * FRAME_DIM;
@@ -37,15 +41,17 @@ function applyTransform(frames: Float32Array, M: Float64Array, o: ArrayLike<numb
     matMul(M, 0, Ri, 0, Rn, 0);
     if (out !== frames) out.set(frames.subarray(f + 6, f + TRANS_OFFSET), f + 6);
     for (let i = 0; i < 6; i++) out[f + i] = Rn[i];
-    const dx = frames[f + TRANS_OFFSET] - o[0];
-    const dy = frames[f + TRANS_OFFSET + 1] - o[1];
-    const dz = frames[f + TRANS_OFFSET + 2] - o[2];
-    out[f + TRANS_OFFSET] = M[0] * dx + M[1] * dy + M[2] * dz;
-    out[f + TRANS_OFFSET + 1] = M[3] * dx + M[4] * dy + M[5] * dz;
-    out[f + TRANS_OFFSET + 2] = M[6] * dx + M[7] * dy + M[8] * dz;
+    const dx = frames[f + TRANS_OFFSET] - pre[0];
+    const dy = frames[f + TRANS_OFFSET + 1] - pre[1];
+    const dz = frames[f + TRANS_OFFSET + 2] - pre[2];
+    out[f + TRANS_OFFSET] = M[0] * dx + M[1] * dy + M[2] * dz + post[0];
+    out[f + TRANS_OFFSET + 1] = M[3] * dx + M[4] * dy + M[5] * dz + post[1];
+    out[f + TRANS_OFFSET + 2] = M[6] * dx + M[7] * dy + M[8] * dz + post[2];
   }
-  if (!out.every(Number.isFinite)) throw new Error(`${where}: result is not finite`);
+  if (!out.every(Number.isFinite)) throw new Error(`${where}: result is not finite${detail}`);
 }
+
+const ZERO3 = [0, 0, 0] as const;
 
 function anchorOf(frames: Float32Array, anchor: number, where: string): number {
   const T = frameCount(frames, where);
@@ -62,7 +68,7 @@ function canonicalize(frames: Float32Array, anchor: number, zero: boolean, out: 
   if (zero) matTranspose(Ra, 0, Cm, 0);
   else rotZ(-yawZYX(Ra, 0), Cm, 0);
   const origin = Float32Array.from(frames.subarray(a + TRANS_OFFSET, a + TRANS_OFFSET + 3));
-  applyTransform(frames, Cm, origin, res, where);
+  applyTransform(frames, Cm, origin, ZERO3, res, where);
   return { frames: res, C: Float32Array.from(Cm), origin };
 }
 
@@ -85,19 +91,7 @@ export function uncanonicalize(frames: Float32Array, C: ArrayLike<number>, origi
   const res = checkOut(frames, out, where);
   const Ct = new Float64Array(9);
   for (let r = 0; r < 3; r++) for (let c = 0; c < 3; c++) Ct[3 * r + c] = C[3 * c + r];
-  const T = frames.length / FRAME_DIM;
-  for (let t = 0; t < T; t++) {
-    const f = t * FRAME_DIM;
-    rot6dToMatrix(frames, f, Ri, 0);
-    matMul(Ct, 0, Ri, 0, Rn, 0);
-    if (res !== frames) res.set(frames.subarray(f + 6, f + TRANS_OFFSET), f + 6);
-    for (let i = 0; i < 6; i++) res[f + i] = Rn[i];
-    const x = frames[f + TRANS_OFFSET], y = frames[f + TRANS_OFFSET + 1], z = frames[f + TRANS_OFFSET + 2];
-    res[f + TRANS_OFFSET] = Ct[0] * x + Ct[1] * y + Ct[2] * z + origin[0];
-    res[f + TRANS_OFFSET + 1] = Ct[3] * x + Ct[4] * y + Ct[5] * z + origin[1];
-    res[f + TRANS_OFFSET + 2] = Ct[6] * x + Ct[7] * y + Ct[8] * z + origin[2];
-  }
-  if (!res.every(Number.isFinite)) throw new Error(`${where}: result is not finite (C = [${Array.from(C).join(', ')}])`);
+  applyTransform(frames, Ct, ZERO3, origin, res, where, ` (C = [${Array.from(C).join(', ')}])`);
   return res;
 }
 
