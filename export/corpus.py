@@ -152,7 +152,7 @@ def _split_of(blocks_ids: list[tuple[str, str]]) -> dict[str, str]:
     return out
 
 
-def build(data: Path, out: Path, body_path: Path, reports: Path | None) -> dict:
+def build(data: Path, out: Path, body_path: Path, reports: Path | None, jobs: int = 1) -> dict:
     from .bodyasset import load_body
 
     t_start = time.time()
@@ -191,31 +191,21 @@ def build(data: Path, out: Path, body_path: Path, reports: Path | None) -> dict:
     clip_metrics: dict[str, dict] = {}
     cursor = 0
     t0 = time.time()
-    for bi, (block, (bid, _stratum)) in enumerate(zip(blocks, block_ids)):
-        src, ranges = _source_motion(block)
-        res = rt.retarget(src, rest, cal, sole_y, FPS)
+    for bi, (block, (bid, _stratum), done) in enumerate(zip(blocks, block_ids, _map_blocks(blocks, rest, cal, sole_y, jobs))):
+        clip_metrics.update(done["metrics"])
         junc = []
-        segs = phases.sequence_segments(res.positions[:, :22], FPS, block[0].content)
-        for c, (a, b) in zip(block, ranges):
-            m = rt.retarget_metrics(_slice(res, a, b), rest, sole_y, FPS)
-            m["frames"] = b - a
-            clip_metrics[c.name] = m
-        for (c1, c2), (a, _b) in zip(zip(block, block[1:]), ranges[1:]):
+        for (c1, c2), (a, _b) in zip(zip(block, block[1:]), done["ranges"][1:]):
             cand = cand_of[c1.name]
             junc.append({"frame": a, "root_cm": cand["root_cm"], "pose_cm": cand["pose_cm"]})
-        segs = phases.split_at_junctions(segs, [j["frame"] for j in junc])
-        frames = frame_mod.pack(res.rotations, res.trans).numpy().astype(np.float32)  # (F, 315)
-        for mirrored in (False, True):
-            if mirrored:
-                r2, t2 = mirror_rotations(res.rotations, res.trans)
-                frames = frame_mod.pack(np.ascontiguousarray(r2), np.ascontiguousarray(t2)).numpy().astype(np.float32)
+        segs = phases.split_at_junctions(done["segments"], [j["frame"] for j in junc])
+        for mirrored, frames in ((False, done["frames"]), (True, done["frames_mirrored"])):
             sequences.append({
                 "id": len(sequences), "name": bid + ("~m" if mirrored else ""), "start": cursor,
                 "length": int(frames.shape[0]), "clips": [c.name for c in block],
-                "clip_ranges": [list(r) for r in ranges], "take": f"{block[0].dataset}:{block[0].content}:{block[0].style}",
+                "clip_ranges": [list(r) for r in done["ranges"]], "take": f"{block[0].dataset}:{block[0].content}:{block[0].style}",
                 "dataset": block[0].dataset, "content": mirror_label(block[0].content) if mirrored else block[0].content,
                 "style": block[0].style, "mirrored": mirrored, "split": split[bid], "junctions": junc,
-                "ground_shift_m": round(res.ground_shift, 5),
+                "ground_shift_m": round(done["ground_shift"], 5),
                 "segments": [{"start": s.start, "end": s.end, "label": mirror_label(s.label) if mirrored else s.label}
                              for s in segs],
             })
@@ -251,7 +241,10 @@ def build(data: Path, out: Path, body_path: Path, reports: Path | None) -> dict:
     build_s = time.time() - t_start
     _log(f"wrote {out} ({motion.shape[0]} frames, {len(wins)} windows) in {build_s:.0f} s")
     timings["build_s"] = round(build_s, 1)
-    timings["cpu_s"] = round(time.process_time() - cpu_start, 1)
+    import resource
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    timings["cpu_s"] = round(time.process_time() - cpu_start + children.ru_utime + children.ru_stime, 1)
+    timings["jobs"] = jobs
     timings["load_average_end"] = [round(x, 1) for x in os.getloadavg()]
     if reports is not None:
         from .corpus_report import write_reports
@@ -262,6 +255,51 @@ def build(data: Path, out: Path, body_path: Path, reports: Path | None) -> dict:
 ATTRIBUTION = ("Kobayashi, Liao, Inoue, Yojima, Takahashi. Motion Capture Dataset for Practical Use of "
                "AI-based Motion Editing and Stylization. arXiv:2306.08861, 2023. Bandai Namco Research Inc., "
                "CC BY-NC 4.0.")
+
+
+_WORKER: dict = {}
+
+
+def _init_worker(rest: np.ndarray, cal, sole_y: float) -> None:
+    import torch
+    torch.set_num_threads(1)  # one block per process; the pool gives the parallelism
+    _WORKER.update(rest=rest, cal=cal, sole_y=sole_y)
+
+
+def _retarget_block(block: list[Clip]) -> dict:
+    """One block of joined clips -> its 20 fps frames (real and mirrored), per-clip metrics, segments."""
+    rest, cal, sole_y = _WORKER["rest"], _WORKER["cal"], _WORKER["sole_y"]
+    src, ranges = _source_motion(block)
+    res = rt.retarget(src, rest, cal, sole_y, FPS)
+    metrics = {}
+    for c, (a, b) in zip(block, ranges):
+        m = rt.retarget_metrics(_slice(res, a, b), rest, sole_y, FPS)
+        m["frames"] = b - a
+        metrics[c.name] = m
+    segs = phases.sequence_segments(res.positions[:, :22], FPS, block[0].content)
+    frames = frame_mod.pack(res.rotations, res.trans).numpy().astype(np.float32)  # (F, 315)
+    r2, t2 = mirror_rotations(res.rotations, res.trans)
+    mirrored = frame_mod.pack(np.ascontiguousarray(r2), np.ascontiguousarray(t2)).numpy().astype(np.float32)
+    return {"frames": frames, "frames_mirrored": mirrored, "metrics": metrics, "segments": segs,
+            "ranges": ranges, "ground_shift": res.ground_shift}
+
+
+def _map_blocks(blocks: list[list[Clip]], rest: np.ndarray, cal, sole_y: float, jobs: int):
+    """_retarget_block over the blocks, in order; jobs > 1 spreads them over worker processes (the
+    results are the same: each block is computed alone, in one thread)."""
+    if jobs <= 1:
+        _init_worker(rest, cal, sole_y)
+        yield from map(_retarget_block, blocks)
+        return
+    import multiprocessing as mp
+    pool = mp.get_context("spawn").Pool(jobs, _init_worker, (rest, cal, sole_y))
+    try:
+        yield from pool.imap(_retarget_block, blocks, chunksize=4)
+        pool.close()  # let the workers exit: their CPU time then counts in RUSAGE_CHILDREN
+    finally:
+        pool.terminate()
+        pool.join()
+
 
 
 def _slice(res: rt.Retargeted, a: int, b: int) -> rt.Retargeted:
@@ -297,8 +335,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--body", type=Path, default=DEFAULT_BODY)
     ap.add_argument("--reports", type=Path, default=DEFAULT_REPORTS)
     ap.add_argument("--no-reports", action="store_true")
+    ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
+                    help="worker processes for retargeting (default: min(2, CPUs)); the output does not depend on it")
     args = ap.parse_args(argv)
-    build(args.data, args.out, args.body, None if args.no_reports else args.reports)
+    build(args.data, args.out, args.body, None if args.no_reports else args.reports, args.jobs)
     return 0
 
 

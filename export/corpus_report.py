@@ -53,10 +53,16 @@ def summarize(corpus: Path, timings: dict | None = None) -> dict:
         "clips": len(metrics),
         "mpjpe_cm": _pct(list(mp.values())),
         "max_err_cm": _pct([m["max_err_cm"] for m in metrics.values()]),
+        "mpjpe_uniform_cm": _pct([m.get("mpjpe_uniform_cm", float("nan")) for m in metrics.values()]),
+        "max_err_uniform_cm": _pct([m.get("max_err_uniform_cm", float("nan")) for m in metrics.values()]),
         "worst_joint_counts": dict(Counter(m["worst_joint"] for m in metrics.values()).most_common()),
         "per_content_mean_mpjpe_cm": {k: round(float(np.mean(v)), 2) for k, v in sorted(by_content.items())},
         "worst_clips": [{"clip": k, **{kk: metrics[k][kk] for kk in ("mpjpe_cm", "max_err_cm", "worst_joint")}}
                         for k in worst],
+        "worst_clips_uniform": [{"clip": k, "mpjpe_uniform_cm": metrics[k]["mpjpe_uniform_cm"],
+                                 "max_err_uniform_cm": metrics[k]["max_err_uniform_cm"]}
+                                for k in sorted(metrics, key=lambda k: -metrics[k].get("mpjpe_uniform_cm", 0.0))[:10]
+                                if "mpjpe_uniform_cm" in metrics[k]],
         "foot_slide_cm_s": _pct([m["slide_cm_s"] for m in metrics.values()]),
         "foot_slide_source_cm_s": _pct([m.get("slide_source_cm_s", float("nan")) for m in metrics.values()]),
         "foot_slide_added_cm_s": _pct([m["slide_cm_s"] - m.get("slide_source_cm_s", float("nan")) for m in metrics.values()]),
@@ -174,10 +180,15 @@ def to_markdown(r: dict) -> str:
            "around each repetition, and the still moments are holds with the hand raised, which do not count as "
            "rest), so `stand` comes mostly from the short pauses between repetitions and from dataset 1.", ""]
     md += ["## Retargeting", "",
-           f"Per clip ({rt['clips']} clips), joint position error of our body vs the source joints scaled by leg length "
-           "(20 mapped joints):", "",
+           f"Per clip ({rt['clips']} clips), joint position error of our body (20 mapped joints) vs the source scaled to "
+           "our proportions bone by bone (each source bone direction, our bone length, from the source's hip midpoint; "
+           "the collars: our rest offset carried by the source's chest frame: `retarget.proportioned_source`), and, "
+           "for comparison, vs the source scaled uniformly by leg length, "
+           "which adds every difference in proportions between the two skeletons:", "",
            _table([["mean joint error (cm)"] + [rt["mpjpe_cm"].get(k) for k in ("p0", "p10", "p50", "p90", "p100", "mean")],
                    ["max joint error (cm)"] + [rt["max_err_cm"].get(k) for k in ("p0", "p10", "p50", "p90", "p100", "mean")],
+                   ["mean error, uniform scaling (cm)"] + [rt["mpjpe_uniform_cm"].get(k) for k in ("p0", "p10", "p50", "p90", "p100", "mean")],
+                   ["max error, uniform scaling (cm)"] + [rt["max_err_uniform_cm"].get(k) for k in ("p0", "p10", "p50", "p90", "p100", "mean")],
                    ["foot slide while planted, ours (cm/s)"] + [rt["foot_slide_cm_s"].get(k) for k in ("p0", "p10", "p50", "p90", "p100", "mean")],
                    ["same measure on the source (cm/s)"] + [rt["foot_slide_source_cm_s"].get(k) for k in ("p0", "p10", "p50", "p90", "p100", "mean")],
                    ["ours minus source (cm/s)"] + [rt["foot_slide_added_cm_s"].get(k) for k in ("p0", "p10", "p50", "p90", "p100", "mean")],
@@ -191,6 +202,11 @@ def to_markdown(r: dict) -> str:
            "Worst clips:", "",
            _table([[x["clip"], round(x["mpjpe_cm"], 2), round(x["max_err_cm"], 2), x["worst_joint"]] for x in rt["worst_clips"]],
                   ["clip", "mean (cm)", "max (cm)", "worst joint"]), "",
+           "Worst clips against the uniformly scaled source: dataset-1 walks, dash and guide in the sad, "
+           "not-confident and tired styles; their worst joints there are shoulders and wrists (the earlier build's "
+           "report), the joints our 13 cm wider shoulders and 10 cm longer trunk move furthest:", "",
+           _table([[x["clip"], round(x["mpjpe_uniform_cm"], 2), round(x["max_err_uniform_cm"], 2)]
+                   for x in rt.get("worst_clips_uniform", [])], ["clip", "mean (cm)", "max (cm)"]), "",
            "Mean error per content: " + ", ".join(f"{k} {v}" for k, v in rt["per_content_mean_mpjpe_cm"].items()) + ".", ""]
     mean_err = rt["mpjpe_cm"].get("mean", float("nan"))
     bl = r.get("bone_lengths") or {}
@@ -198,13 +214,20 @@ def to_markdown(r: dict) -> str:
     def diff(name: str) -> str:
         v = bl.get(name)
         return f"{abs(v['body'] - v['source']) * 100:.0f} cm {'more' if v['body'] > v['source'] else 'less'}" if v else "?"
-    md += [f"Target mean joint error under 3 cm over all clips: {'met' if mean_err < 3 else 'not met'} "
-           f"(mean {mean_err:.2f} cm). With bone directions matched exactly, what remains is where the two skeletons put "
-           f"their joints: compared with the scaled source, our neck -> head bone is {diff('neck -> head')}, the hip "
-           f"width {diff('hip width')}, the shoulder width {diff('shoulder width')} and pelvis -> neck "
-           f"{diff('pelvis -> neck')} (table below). The synthetic round trip in export/tests/test_retarget.py (same "
-           "proportions) recovers every rotation and position to 1e-6, so the residual here measures proportions, not "
-           "the solver; a smaller figure needs a body with the source's proportions.", ""]
+    uni = rt["mpjpe_uniform_cm"].get("mean", float("nan"))
+    md += [f"Target mean joint error under 3 cm over all clips (source in our proportions): "
+           f"{'met' if mean_err < 3 else 'not met'} (mean {mean_err:.2f} cm; {uni:.2f} cm against the uniformly "
+           f"scaled source). The uniform figure is dominated by where the two skeletons put their joints: compared with "
+           f"the leg-scaled source, our neck -> head bone is {diff('neck -> head')}, the hip width {diff('hip width')}, "
+           f"the shoulder width {diff('shoulder width')} and pelvis -> neck {diff('pelvis -> neck')} (table below). "
+           "What stays in the proportion-matched figure is nearly constant over frames: at the branching pelvis a "
+           "different joint placement also changes the angle between sibling bones (hips -> spine), our three spine "
+           "joints stand for one source Chest, and twist is solved from hip / shoulder lines and bend planes rather "
+           "than copied. The source's own Chest -> Shoulder direction (21 deg off its spine, ours 5 deg) is rig "
+           "placement, which is why the collars are placed by the chest frame instead. "
+           "export/tests/test_retarget.py checks both measures: equal proportions round-trip to 1e-6; limb bones "
+           "scaled by random factors give no error against the proportioned source and over 1 cm against the "
+           "uniformly scaled one.", ""]
     if r.get("bone_lengths"):
         md += ["Why the error is not smaller: bone directions are matched exactly, so the error is the difference in "
                "proportions and joint placement between the two skeletons (lengths in m, source scaled by leg length):", "",
@@ -250,6 +273,13 @@ def to_markdown(r: dict) -> str:
     b = r["build"]
     md += ["## Build", "", f"Body: {r['body']['name']} ({r['body']['file']}, sha256 {r['body']['sha256'][:16]}...). "
            f"Machine: {b['machine']}. Timings (s): {b['timings_s'] or 'not recorded'}.", ""]
+    t = b["timings_s"] or {}
+    if "build_s" in t:
+        md += [f"Build time {t['build_s'] / 60:.1f} min wall ({t.get('jobs', 1)} retarget worker processes; CPU "
+               f"{t.get('cpu_s', float('nan')) / 60:.1f} min over all processes; load average at the end "
+               f"{t.get('load_average_end', '?')}): target under 20 min {'met' if t['build_s'] < 1200 else 'not met'}. "
+               "Two builds give byte-identical files (export/tests/test_corpus_data.py builds the test corpus in one "
+               "process and with two workers and compares every file).", ""]
     md += ["## Licence", "", "The motion is the Bandai-Namco Research Motion Dataset, CC BY-NC 4.0 (non-commercial, "
            "attribution). Anything trained on this corpus carries the same terms. Credit:", "", f"> {r['attribution']}", ""]
     return "\n".join(md)

@@ -52,6 +52,28 @@ POSITION_MAP = {
     "left_wrist": "Hand_L", "right_wrist": "Hand_R",
 }
 
+# the source scaled to our body's proportions, bone by bone: body joint -> (anchor body joint, source
+# joint, source anchor); "hips" is the midpoint of the two hip joints (where retarget() puts the root).
+# Each target joint = its anchor's target + our rest length (anchor -> joint) x the source direction
+# (source anchor -> source joint). Topological order. The collars hang off the chest beside the neck:
+# there the source's direction (Chest -> Shoulder, 21 deg off the spine against our 5 deg) is where its
+# rig puts the joint, not motion, so their target is our rest offset carried by the source's chest frame
+# (up = Chest -> Neck, across = the shoulder line), marked "chest_frame".
+PROPORTION_CHAIN = [
+    ("left_hip", "hips", "UpperLeg_L", "hips"), ("right_hip", "hips", "UpperLeg_R", "hips"),
+    ("spine1", "hips", "Spine", "hips"), ("spine2", "spine1", "Chest", "Spine"),
+    ("neck", "spine2", "Neck", "Chest"), ("head", "neck", "Head", "Neck"),
+    ("left_collar", "spine2", "chest_frame", "Chest"), ("right_collar", "spine2", "chest_frame", "Chest"),
+    ("left_shoulder", "left_collar", "UpperArm_L", "Shoulder_L"),
+    ("right_shoulder", "right_collar", "UpperArm_R", "Shoulder_R"),
+    ("left_elbow", "left_shoulder", "LowerArm_L", "UpperArm_L"),
+    ("right_elbow", "right_shoulder", "LowerArm_R", "UpperArm_R"),
+    ("left_wrist", "left_elbow", "Hand_L", "LowerArm_L"), ("right_wrist", "right_elbow", "Hand_R", "LowerArm_R"),
+    ("left_knee", "left_hip", "LowerLeg_L", "UpperLeg_L"), ("right_knee", "right_hip", "LowerLeg_R", "UpperLeg_R"),
+    ("left_ankle", "left_knee", "Foot_L", "LowerLeg_L"), ("right_ankle", "right_knee", "Foot_R", "LowerLeg_R"),
+    ("left_foot", "left_ankle", "Toes_L", "Foot_L"), ("right_foot", "right_ankle", "Toes_R", "Foot_R"),
+]
+
 # limb joints with a calibrated twist axis: body joint -> (source joint, source child, reference kind)
 CALIBRATED = {
     "neck": ("Neck", "Head", "shoulder_line"),
@@ -372,11 +394,43 @@ def retarget(src_cm: SourceMotion, rest: np.ndarray, cal: Calibration, sole_y: f
     return Retargeted(rots, trans, pos, src_pos, shift)
 
 
+def proportioned_source(source: np.ndarray, rest: np.ndarray) -> np.ndarray:
+    """The source skeleton scaled to our body's proportions bone by bone (PROPORTION_CHAIN):
+    source (F, 21, 3) world joints -> (F, 20, 3) targets for the body joints of POSITION_MAP, in its order.
+    Bone directions are the source's, bone lengths ours; the hips midpoint is the source's."""
+    def src_p(name: str) -> np.ndarray:  # (F, 3)
+        if name == "hips":
+            return 0.5 * (source[:, SOURCE_JOINTS.index("UpperLeg_L")] + source[:, SOURCE_JOINTS.index("UpperLeg_R")])
+        return source[:, SOURCE_JOINTS.index(name)]
+
+    def rest_p(name: str) -> np.ndarray:  # (3,)
+        if name == "hips":
+            return 0.5 * (rest[JOINT_INDEX["left_hip"]] + rest[JOINT_INDEX["right_hip"]])
+        return rest[JOINT_INDEX[name]]
+
+    target = {"hips": src_p("hips")}
+    chest_src = frame_from(src_p("Neck") - src_p("Chest"), src_p("Shoulder_L") - src_p("Shoulder_R"))  # (F, 3, 3)
+    chest_rest = frame_from(rest_p("neck") - rest_p("spine2"), rest_p("left_collar") - rest_p("right_collar"))
+    for body_j, anchor, src_j, src_anchor in PROPORTION_CHAIN:
+        if src_j == "chest_frame":
+            offset = chest_rest.T @ (rest_p(body_j) - rest_p(anchor))  # (3,) in the chest frame
+            target[body_j] = target[anchor] + np.einsum("fab,b->fa", chest_src, offset)
+            continue
+        length = float(np.linalg.norm(rest_p(body_j) - rest_p(anchor)))
+        d = src_p(src_j) - src_p(src_anchor)  # (F, 3)
+        d = d / np.maximum(np.linalg.norm(d, axis=-1, keepdims=True), 1e-9)
+        target[body_j] = target[anchor] + length * d
+    return np.stack([target[b] for b in POSITION_MAP], axis=1)  # (F, 20, 3)
+
+
 def retarget_metrics(res: Retargeted, rest: np.ndarray, sole_y: float, fps: float) -> dict:
-    """Joint position error vs the scaled source, foot sliding, ground penetration and floating."""
+    """Joint position error vs the source scaled to our proportions bone by bone (mpjpe_cm, max_err_cm,
+    worst_joint) and vs the source scaled uniformly by leg length (mpjpe_uniform_cm: adds the two
+    skeletons' proportion differences), foot sliding, ground penetration and floating."""
     body_idx = [JOINT_INDEX[b] for b in POSITION_MAP]
     src_idx = [SOURCE_JOINTS.index(s) for s in POSITION_MAP.values()]
-    err = np.linalg.norm(res.positions[:, body_idx] - res.source[:, src_idx], axis=-1)  # (F, 20)
+    err_uniform = np.linalg.norm(res.positions[:, body_idx] - res.source[:, src_idx], axis=-1)  # (F, 20)
+    err = np.linalg.norm(res.positions[:, body_idx] - proportioned_source(res.source, rest), axis=-1)  # (F, 20)
     soles = sole_heights(res.positions, rest, sole_y)  # (F, 4)
     speed = foot_speed(res.positions, fps)
     low = soles.min(1)
@@ -386,6 +440,8 @@ def retarget_metrics(res: Retargeted, rest: np.ndarray, sole_y: float, fps: floa
         "mpjpe_cm": float(err.mean() * 100),
         "max_err_cm": float(err.max() * 100),
         "worst_joint": list(POSITION_MAP)[int(per_joint.argmax())],
+        "mpjpe_uniform_cm": float(err_uniform.mean() * 100),
+        "max_err_uniform_cm": float(err_uniform.max() * 100),
         "slide_cm_s": planted_slide(res.positions, [JOINT_INDEX[n] for n in FOOT_JOINTS], fps) * 100,
         "slide_source_cm_s": planted_slide(res.source, [SOURCE_JOINTS.index(n) for n in SOURCE_FEET], fps) * 100,
         "penetration_cm": float(max(0.0, -low.min()) * 100),

@@ -215,10 +215,10 @@ def test_segments_and_crop(tiny):
         c.window_indices("training")
 
 
-def test_build_is_deterministic(tiny, tmp_path):
-    root, out, _ = tiny
+def test_build_is_deterministic_and_independent_of_jobs(tiny, tmp_path):
+    root, out, _ = tiny  # built in this process; again with two worker processes
     again = tmp_path / "again"
-    corpus.build(root / "data", again, root / "body.bin", None)
+    corpus.build(root / "data", again, root / "body.bin", None, jobs=2)
     for f in sorted(out.iterdir()):
         assert (again / f.name).read_bytes() == f.read_bytes(), f.name
 

@@ -118,3 +118,33 @@ def test_ground_shift_puts_contact_soles_on_zero():
 def test_missing_source_joint_is_named():
     with pytest.raises(rt.RetargetError, match="Toes_R"):
         rt.source_from_fk(rt.SOURCE_JOINTS[:-1], np.zeros((1, 20, 3)), np.zeros((1, 20, 3, 3)))
+
+
+def test_error_is_measured_against_the_source_in_our_proportions():
+    """A source whose bones have other lengths (same directions) retargets without error once the
+    source is scaled to our proportions bone by bone; the uniform leg-length scaling keeps the
+    proportion difference in its error. The trunk (pelvis, spine, chest and their branches) is scaled by
+    one factor: there a length change also changes the angles between sibling bones, and our spine1-3
+    are one source Chest, so no rotation can take it out (on the real skeletons that part stays in the
+    error). Limb and neck bones get a factor each."""
+    rng = np.random.default_rng(5)
+    rest = _rest()
+    limbs = {J[f"{s}_{n}"] for s in ("left", "right")
+             for n in ("knee", "ankle", "foot", "shoulder", "elbow", "wrist")} | {J["head"]}
+    other = np.zeros_like(rest)  # the source skeleton: each limb bone of ours scaled by its own factor
+    for k in range(1, 52):
+        f = rng.uniform(0.6, 1.4) if k in limbs else 1.2
+        other[k] = other[PARENTS[k]] + f * (rest[k] - rest[PARENTS[k]])
+    rots, trans = _pose(30, rng)
+    src, _, _ = _synthetic_source(other, rots, trans, rng)
+    cal = rt.finish_calibration([rt.calibration_terms(src)])
+    res = rt.retarget(src, rest, cal, sole_y=-0.95, fps=20.0)
+    m = rt.retarget_metrics(res, rest, -0.95, 20.0)
+    assert m["mpjpe_cm"] < 1e-3
+    assert m["mpjpe_uniform_cm"] > 1.0
+    # with equal proportions the two targets coincide
+    same, _, _ = _synthetic_source(rest, rots, trans, rng)
+    res = rt.retarget(same, rest, cal, sole_y=-0.95, fps=20.0)
+    prop = rt.proportioned_source(res.source, rest)
+    src_idx = [rt.SOURCE_JOINTS.index(s) for s in rt.POSITION_MAP.values()]
+    np.testing.assert_allclose(prop, res.source[:, src_idx], atol=1e-9)
