@@ -105,10 +105,18 @@ export async function firstFrame(browserCtxFactory, url, { runs = 3, log = () =>
         const t = performance.now();
         const nav = performance.getEntriesByType('navigation')[0];
         const res = performance.getEntriesByType('resource').map((e) => [e.name.split('/').pop(), Math.round(e.startTime), Math.round(e.responseEnd)]);
-        return { ms: t, load_event_ms: nav?.loadEventEnd ?? null, step_times_ms: window.__multiact.app.stepTimes ?? null, status_timeline: window.__benchTimeline, resources: res };
+        const marks = performance.getEntriesByType('mark').map((e) => [e.name, Math.round(e.startTime)]).sort((a, b) => a[1] - b[1]);
+        return { ms: t, marks, load_event_ms: nav?.loadEventEnd ?? null, step_times_ms: window.__multiact.app.stepTimes ?? null, status_timeline: window.__benchTimeline, resources: res };
       });
       times.push(r.ms);
       detail.push(r);
+      // Let the page finish its work (the rest of the chain, the viewer's full-quality pass) before the
+      // context closes: GPU-process work left queued would otherwise delay the next run's start.
+      await page.evaluate(async () => {
+        const t0 = performance.now();
+        while (!window.__multiact.idle() && performance.now() - t0 < 60e3) await new Promise((res) => setTimeout(res, 20));
+        for (let i = 0; i < 12; i++) await new Promise((res) => requestAnimationFrame(res));
+      }).catch(() => {});
     } catch (e) {
       detail.push({ error: e.message.slice(0, 300) });
     } finally {
