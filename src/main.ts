@@ -34,9 +34,13 @@ function byId<T extends HTMLElement>(id: string): T {
   return e as T;
 }
 
+performance.mark('main:eval');
+// The generator worker first: its script (onnxruntime's glue) loads while the viewer starts.
+const earlyWorker = new Worker(new URL('./worker/generator.worker.ts', import.meta.url), { type: 'module' });
 const stage = byId<HTMLDivElement>('stage');
 const statusEl = byId<HTMLParagraphElement>('status');
 const viewer = new Viewer(stage, { fps: FPS, loop: true, follow: true, autoplay: true });
+performance.mark('main:viewer');
 const controls = new PlayerControls(byId('controls'), viewer);
 
 /** Visible status line; textContent only (file names and messages are never parsed as HTML). */
@@ -111,7 +115,7 @@ const els = {
   stage, palette: byId('palette'), timeline: byId('timeline'), inspector: byId('inspector'),
   toolbar: byId('toolbar'), status: byId('gen-status'), now: byId('now'),
 };
-let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, source: choice.then((c) => c.source) });
+let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, source: choice.then((c) => c.source), worker: earlyWorker });
 
 // The model and body bar (not in the embed widget): model picker, "Load SMPL-H".
 const bar = document.createElement('div');
@@ -150,6 +154,13 @@ function openLocal(pick: LocalPick): void {
 
 const ready = start();
 let appReady = app.start().then(afterStart);
+// The first draw compiles shaders, which with software WebGL blocks this thread for a while: first
+// let the app read the manifest and hand the worker its models (messages to a worker that is still
+// starting wait on this thread).
+viewer.holdDrawing(app.generatorUnderway, 1000);
+// Nothing to generate (empty timeline) or the bundle failed: full viewer quality now. Otherwise the
+// viewer adds it itself once the first generated frame is on screen.
+void appReady.then(() => { if (!app.loop || app.timeline.segments.length === 0) viewer.enhance(); });
 void choice.then((c) => {
   if (c.problems.length) setStatus(`${c.problems.join('; ')}.`, 'error');
   if (embed) return;

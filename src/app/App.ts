@@ -48,6 +48,8 @@ export interface AppOptions {
   source?: Promise<ModelSource>;
   /** Start from this timeline (re-mounted on another model), reconciled with the new manifest. */
   initialTimeline?: Timeline;
+  /** A generator worker the page started early (its script loads meanwhile); used for the first spawn. */
+  worker?: Worker;
 }
 
 interface Alternatives {
@@ -85,7 +87,16 @@ export class App {
   private readonly els: AppElements;
   private readonly win: Window;
 
+  /**
+   * Settles once the generator worker has the models to load (its first progress message), or when
+   * there is none to start (the bundle failed) or it failed: the page may then do heavy main-thread
+   * work (the viewer's first shader compile) without holding back the worker.
+   */
+  readonly generatorUnderway: Promise<void>;
+  private underway: () => void = () => {};
+
   constructor(private opts: AppOptions) {
+    this.generatorUnderway = new Promise((r) => { this.underway = r; });
     this.viewer = opts.viewer;
     this.els = opts.els;
     this.win = opts.els.stage.ownerDocument.defaultView!;
@@ -140,9 +151,11 @@ export class App {
     } catch (e) {
       this.status.error(`Could not load the model bundle (${this.source?.describe ?? this.opts.bundleUrl}manifest.json)`, [(e as Error).message],
         'Your timeline is kept (in this link and in this browser); reload once the bundle is fixed.');
+      this.underway();
       return;
     }
     this.manifest = m;
+    performance.mark('app:manifest');
     this.timeline = emptyTimeline(m.id);
     this.buildViews(m);
     const problems = this.initialTimeline(m);
@@ -268,24 +281,32 @@ export class App {
 
   private startGenerator(m: Manifest): void {
     const client = new GeneratorClient(
-      () => new Worker(new URL('../worker/generator.worker.ts', import.meta.url), { type: 'module' }),
+      () => {
+        const early = this.opts.worker;
+        this.opts.worker = undefined;
+        return early ?? new Worker(new URL('../worker/generator.worker.ts', import.meta.url), { type: 'module' });
+      },
       this.modelFiles(m), this.opts.prefer,
       {
-        progress: (msg) => this.status.info(`Model: ${msg}\u2026`),
+        progress: (msg) => { this.underway(); this.status.info(`Model: ${msg}\u2026`); },
         restarted: (reason) => this.status.notice('The generator stopped and was restarted', [reason]),
         loaded: (info) => {
+          this.underway();
+          for (const [name, t] of info.marks ?? []) performance.mark(`worker:${name}`, { startTime: t - performance.timeOrigin });
           const warm = Object.entries(info.warmupMs).map(([k, v]) => `${k} ${v!.toFixed(0)} ms`).join(', ');
-          this.status.info(`Model ready on ${info.backend}${info.backend === 'wasm' ? ` (${info.threads} thread${info.threads > 1 ? 's' : ''})` : ''}; warm-up step ${warm}.`, info.notes);
+          this.status.info(`Model ready on ${info.backend}${info.backend === 'wasm' ? ` (${info.threads} thread${info.threads > 1 ? 's' : ''})` : ''}${warm ? `; warm-up step ${warm}` : ''}.`, info.notes);
         },
       },
     );
     this.client = client;
+    performance.mark('app:generator');
     this.loop = new MultiActLoop(client, m, {
       reset: (keep) => this.rebuildMotion(keep),
       step: (i, r, seg) => {
         // While an imported file or an alternative take is shown, the motion is rebuilt afterwards.
         if (!this.imported && this.alternatives?.previewing == null) this.viewer.appendFrames(concatStep(r));
         this.stepTimes.push(r.ms);
+        performance.mark(`app:step${i}`);
         const total = this.timeline.segments.length;
         this.status.info(`Generated ${i + 1}/${total}: ${seg.label} (${r.transLen}+${r.currLen} frames) in ${r.ms.toFixed(0)} ms.`);
         this.embedApi?.post({ type: 'multiact:stepDone', index: i, total, frames: this.viewer.numFrames });
@@ -307,6 +328,7 @@ export class App {
       },
     });
     client.load().catch((e) => {
+      this.underway();
       this.status.error('Could not start the model', [(e as Error).message], 'The timeline is kept; press Retry to try again.', () => this.loop?.retry());
     });
     this.loop.setTimeline(this.timeline);

@@ -26,6 +26,14 @@ export interface ViewerOptions {
   /** Keep the drawing buffer (needed only to read the canvas back with toDataURL). */
   preserveDrawingBuffer?: boolean;
   pixelRatio?: number;
+  /**
+   * Draw the first frames without the environment map and shadows, and add them (enhance()) once a
+   * motion frame has been on screen, or when the page calls enhance(), or after `enhanceAfterMs`.
+   * With software WebGL (SwiftShader) the environment's PMREM passes and the shadow programs cost
+   * seconds of GPU-process time that would otherwise come before the first frame. Default true.
+   */
+  progressive?: boolean;
+  enhanceAfterMs?: number;
 }
 
 export type ViewerEvent = PlayerEvent;
@@ -60,6 +68,13 @@ export class Viewer {
   /** Render on demand: the loop draws only when something changed (saves laptops' batteries). */
   private dirty = true;
   private bodyHeight = 1.7;
+  private readonly shadows: boolean;
+  private enhanced = false;
+  /** Ticks since a frame with a motion was drawn (-1: none yet). */
+  private motionTicks = -1;
+  private readonly enhanceAt: number;
+  private renders = 0;
+  private hold: object | null = null;
 
   constructor(container: HTMLElement, opts: ViewerOptions = {}) {
     if (!(container instanceof HTMLElement)) throw new TypeError(`Viewer: container must be an HTMLElement, got ${String(container)}`);
@@ -78,21 +93,21 @@ export class Viewer {
     renderer.outputColorSpace = SRGBColorSpace;
     renderer.toneMapping = ACESFilmicToneMapping;
     renderer.toneMappingExposure = 1.0;
-    renderer.shadowMap.enabled = opts.shadows ?? true;
+    this.shadows = opts.shadows ?? true;
+    const progressive = opts.progressive ?? true;
+    this.enhanceAt = progressive ? performance.now() + (opts.enhanceAfterMs ?? 10000) : -Infinity;
+    renderer.shadowMap.enabled = this.shadows && !progressive;
     renderer.shadowMap.type = PCFShadowMap;
     renderer.domElement.classList.add('viewer-canvas');
     renderer.domElement.setAttribute('aria-label', '3D view of the animated body');
     renderer.domElement.tabIndex = 0;
     container.appendChild(renderer.domElement);
     this.renderer = renderer;
+    performance.mark('viewer:renderer');
 
     const bg = new Color(0xe8ebf0);
     this.scene.background = bg;
     this.scene.fog = new Fog(bg, 14, 40);
-    const pmrem = new PMREMGenerator(renderer);
-    this.envMap = pmrem.fromScene(new RoomEnvironment(), 0.04).texture;
-    pmrem.dispose();
-    this.scene.environment = this.envMap;
     this.scene.environmentIntensity = 0.35;
 
     this.world.name = 'world (Z up)';
@@ -101,7 +116,7 @@ export class Viewer {
     this.world.updateMatrixWorld();
     this.ground = new Ground();
     this.world.add(this.ground.mesh);
-    this.lighting = new Lighting(this.scene, { shadows: opts.shadows ?? true });
+    this.lighting = new Lighting(this.scene, { shadows: this.shadows && !progressive });
     this.rig = new CameraRig(renderer.domElement, { follow: opts.follow ?? true });
 
     const changed = () => { this.needsPose = true; this.dirty = true; };
@@ -114,8 +129,48 @@ export class Viewer {
     this.resizeObserver.observe(container);
     this.resize();
     this.timer.connect(document);
+    if (!progressive) this.enhance();
     renderer.setAnimationLoop((t) => this.tick(t));
   }
+
+  /**
+   * Full quality: the room environment map (PMREM) and, where enabled, shadows. Idempotent; the
+   * next render recompiles the materials that use them.
+   */
+  enhance(): void {
+    if (this.enhanced || this.disposed) return;
+    this.enhanced = true;
+    performance.mark('viewer:enhance');
+    const pmrem = new PMREMGenerator(this.renderer);
+    this.envMap = pmrem.fromScene(new RoomEnvironment(), 0.04).texture;
+    pmrem.dispose();
+    this.scene.environment = this.envMap;
+    if (this.shadows) {
+      this.renderer.shadowMap.enabled = true;
+      this.lighting.key.castShadow = true;
+    }
+    // Programs are chosen per material version: make three rebuild them with env map and shadows.
+    this.scene.traverse((o) => {
+      const m = (o as { material?: { needsUpdate: boolean } | { needsUpdate: boolean }[] }).material;
+      if (Array.isArray(m)) for (const x of m) x.needsUpdate = true; else if (m) m.needsUpdate = true;
+    });
+    this.dirty = true;
+  }
+
+  /**
+   * Draw nothing until `until` settles (at most `maxMs`): lets the page start its work (e.g. the
+   * generator's model load) before the first draw's shader compile can block the main thread.
+   */
+  holdDrawing(until: Promise<unknown>, maxMs = 1000): void {
+    const token = {};
+    this.hold = token;
+    const release = () => { if (this.hold === token) { this.hold = null; this.dirty = true; } };
+    void until.then(release, release);
+    setTimeout(release, maxMs);
+  }
+
+  /** Whether enhance() has run (environment map and shadows in use). */
+  get isEnhanced(): boolean { return this.enhanced; }
 
   // ---- content ---------------------------------------------------------------------------------
 
@@ -262,9 +317,16 @@ export class Viewer {
       this.lighting.follow(this.root);
       if (this.rig.update(this.root, dt)) this.dirty = true;
     } else if (this.rig.update(null, dt)) this.dirty = true;
-    if (!this.dirty) return;
+    // A motion has been on screen for a few display frames: now add the heavy parts.
+    if (!this.enhanced) {
+      if (this.motionTicks >= 0) this.motionTicks++;
+      if (this.motionTicks >= 8 || t >= this.enhanceAt) this.enhance();
+    }
+    if (!this.dirty || this.hold) return;
     this.dirty = false;
+    if (this.renders++ < 3) performance.mark(`viewer:render${this.renders}`);
     this.renderer.render(this.scene, this.rig.camera);
+    if (this.motionTicks < 0 && this.player.numFrames > 0) { this.motionTicks = 0; performance.mark('viewer:motion-render'); }
   }
 
   private poseBody(): void {

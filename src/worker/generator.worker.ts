@@ -4,7 +4,8 @@
  *
  * Backend: WASM by default (multi-threaded when the page is cross-origin isolated, else one
  * thread); where WebGPU gives an adapter, both are warmed up and the faster one is kept (or the one
- * `prefer` names). Any failure falls back to WASM with a note. Requests run one at a time.
+ * `prefer` names); with WASM alone there is no warm-up, the first request runs at once. Any
+ * failure falls back to WASM with a note. Requests run one at a time.
  */
 import wasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.wasm?url';
 import asyncifyWasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.asyncify.wasm?url';
@@ -19,6 +20,11 @@ declare const self: DedicatedWorkerGlobalScope;
 type OrtFull = OrtModule & Pick<typeof Ort, 'env'>;
 
 let runner: OrtStepRunner | null = null;
+const marks: [string, number][] = [['start', performance.timeOrigin + performance.now()]];
+const mark = (name: string) => { marks.push([name, performance.timeOrigin + performance.now()]); };
+/** The WASM build of onnxruntime, requested as the worker starts (before the page sends the models). */
+const ortWasm = import('onnxruntime-web/wasm');
+ortWasm.catch(() => {}); // an error surfaces where load() awaits it
 let queue: Promise<void> = Promise.resolve();
 
 function post(msg: WorkerResponse): void {
@@ -50,6 +56,13 @@ function threads(): number {
   return cores <= 2 ? 1 : Math.min(4, Math.floor(cores / 2));
 }
 
+/**
+ * Asked as the worker starts: the answer comes from the GPU process, which is soon busy compiling the
+ * viewer's shaders (seconds with software WebGL); asked at load time it delayed the models' start.
+ * Asking for an adapter creates no device.
+ */
+const gpuProbe = webgpuAvailable();
+
 async function webgpuAvailable(): Promise<boolean> {
   const gpu = (self.navigator as Navigator & { gpu?: { requestAdapter(): Promise<unknown> } }).gpu;
   if (!gpu) return false;
@@ -77,17 +90,21 @@ async function warmup(r: OrtStepRunner, latent: number): Promise<number> {
 async function load(id: number, models: ModelFile[], prefer: 'auto' | Backend): Promise<LoadInfo> {
   const t0 = performance.now();
   const notes: string[] = [];
+  mark('load');
+  const gpuP = prefer !== 'wasm' ? gpuProbe : Promise.resolve(false);
   const files = await Promise.all(models.map(async (f) => ({ f, bytes: await fetchModel(f, id) })));
+  mark('fetched');
   const macvae = files.find((x) => x.f.kind === 'macvae');
   if (!macvae) throw new Error('generator.worker: load got no macvae model');
   const n = threads();
   if (n === 1 && !self.crossOriginIsolated) notes.push('one WASM thread: the page is not cross-origin isolated');
-  const gpu = prefer !== 'wasm' && (await webgpuAvailable());
+  const gpu = await gpuP;
   if (prefer === 'webgpu' && !gpu) notes.push('WebGPU was asked for but this browser gives no adapter; using WASM');
-  const ort = (gpu ? await import('onnxruntime-web/webgpu') : await import('onnxruntime-web/wasm')) as unknown as OrtFull;
+  const ort = (gpu ? await import('onnxruntime-web/webgpu') : await ortWasm) as unknown as OrtFull;
   ort.env.wasm.wasmPaths = { wasm: gpu ? asyncifyWasmUrl : wasmUrl };
   ort.env.wasm.numThreads = n;
   ort.env.wasm.proxy = false;
+  mark('ort-imported');
   const specs = files.map(({ f, bytes }) => ({ kind: f.kind, bytes, output: f.outputs[0] ?? 'motion' }));
   const build = (ep: Backend) => OrtStepRunner.create(ort, specs.map((s) => ({ ...s, bytes: s.bytes.slice() })), {
     executionProviders: [ep], graphOptimizationLevel: 'all',
@@ -97,8 +114,11 @@ async function load(id: number, models: ModelFile[], prefer: 'auto' | Backend): 
   const warmupMs: LoadInfo['warmupMs'] = {};
   if (prefer !== 'webgpu' || !gpu) {
     const r = await build('wasm');
-    const ms = await warmup(r, macvae.f.latent);
-    warmupMs.wasm = ms;
+    mark('sessions');
+    // The warm-up only serves to compare backends: with WASM the only one, the first real step
+    // runs at once (it pays the same first-run cost the warm-up would have).
+    const ms = gpu ? await warmup(r, macvae.f.latent) : NaN;
+    if (gpu) { warmupMs.wasm = ms; mark('warmup'); }
     best = { r, ep: 'wasm', ms };
   }
   if (gpu) {
@@ -126,7 +146,7 @@ async function load(id: number, models: ModelFile[], prefer: 'auto' | Backend): 
   if (!best) throw new Error('generator.worker: no backend could run the model');
   if (runner) await runner.release();
   runner = best.r;
-  return { backend: best.ep, threads: best.ep === 'wasm' ? n : 0, loadMs: performance.now() - t0, warmupMs, notes };
+  return { backend: best.ep, threads: best.ep === 'wasm' ? n : 0, loadMs: performance.now() - t0, warmupMs, notes, marks: marks.splice(0) };
 }
 
 async function handle(req: WorkerRequest): Promise<void> {

@@ -36,10 +36,12 @@ export interface LoadInfo {
   threads: number;
   /** Time to fetch, check and create the sessions (ms). */
   loadMs: number;
-  /** One warm-up MACVAE step after load (ms), per backend tried. */
+  /** One warm-up MACVAE step after load (ms), per backend compared (empty: WASM alone, no warm-up). */
   warmupMs: Partial<Record<Backend, number>>;
   /** Why a faster or preferred backend was not used, if so. */
   notes: string[];
+  /** Load milestones [name, epoch ms (timeOrigin + now)], for the page's performance timeline. */
+  marks?: [string, number][];
 }
 
 export type WorkerResponse =
