@@ -367,6 +367,11 @@ def main(argv=None) -> None:
         corpus = load_corpus(args.corpus)
         labels, styles = list(corpus.labels), list(corpus.styles)
         canon = "face_front" if args.kind == "actor" else args.canon
+        if args.resume:  # the run's own canonicalization, whatever this command line says
+            saved = read_checkpoint(os.path.join(args.runs, args.name, "ckpt.pt"))["config"]
+            if saved.get("kind") != args.kind:
+                raise SystemExit(f"train: run {args.name!r} holds a {saved.get('kind')} checkpoint, not {args.kind}")
+            canon = saved.get("canon", canon)
         tr = corpus_data(corpus, args.kind, "train", canon, mirrored=None)
         va = corpus_data(corpus, args.kind, "val", canon, mirrored=None)
         if len(va) > args.val_windows:
