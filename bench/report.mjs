@@ -73,8 +73,8 @@ export function renderMarkdown(rep) {
     }
     const d1 = find(rows, { runtime: 'ort-web-wasm-chromium', model: 'macvae', batch: 1, variant: 'bundle', threads: 1 });
     const dd = find(rows, { runtime: 'ort-web-wasm-chromium', model: 'macvae', batch: 1, variant: 'bundle', page_default: true });
-    if (d1 && dd) L.push(`- Threads: the page default (${dd.threads} WASM threads, cross-origin isolated) ran the bundle step in ${f(dd.median_ms, 1)} ms median vs ${f(d1.median_ms, 1)} ms on 1 thread here: with the 2 cores oversubscribed by training jobs (load average ${rep.machine?.loadavg_start?.[0]?.toFixed(0)}), every parallel section waits for its slowest, descheduled thread. On an idle machine threads should help; the app could time 1 vs N threads during its warm-up and keep the faster, as it already does for WASM vs WebGPU.`);
-    L.push('- fp16 / int8: not shipped. Their effect on FID and accuracy needs export/evaluate.py to run the ONNX variants (it evaluates PyTorch checkpoints); without that the rule "within the 95% interval of fp32" cannot be checked. Their max output deviations from fp32 on random inputs are in the Python section (parity); they are listed here for size and speed only.');
+    if (d1 && dd) L.push(`- Threads: the page default (${dd.threads} WASM threads, cross-origin isolated) ran the bundle step in ${f(dd.median_ms, 1)} ms median vs ${f(d1.median_ms, 1)} ms on 1 thread here: load average ${rep.machine?.loadavg_start?.[0]?.toFixed(1)} at the start. The page takes 1 thread on machines with <= 2 cores (src/worker/generator.worker.ts): under heavy load (average 17) a second thread made the step 4-17x slower, while on a lightly loaded machine it helps a little.`);
+    L.push('- fp16 / int8: judged by the evaluation harness in `python -m export.eval_variants` (reports/variants.md: action FID and top-1 of each ONNX variant against the 95% interval of fp32, same inputs and noise). The page keeps loading fp32: the download target is met with it, and the web parity fixtures pin fp32 outputs. The rows here give their size and speed.');
     L.push('');
   }
   L.push('## Step times (ms)');

@@ -67,6 +67,7 @@ def plot(runs: list[dict], path: str, title: str) -> None:
     ax[0].set_ylabel("val total loss")
     ax[1].set_ylabel("val vertex L1 (m)")
     for a in ax:
+        a.set_yscale("log")  # the first point is 10-30x the rest; the later progress is what tells runs apart
         a.set_xlabel("training CPU seconds (1 thread)")
         a.grid(alpha=0.3)
         a.legend()
