@@ -4,21 +4,8 @@ import { axisAngleToFrame, FRAME_DIM } from '../../../src/core/frame';
 import { forwardKinematics } from '../../../src/core/kinematics';
 import { skinVertices } from '../../../src/core/skinning';
 import { SkinnedBody } from '../../../src/viewer/SkinnedBody';
+import { randomFrames } from './randomFrames';
 import { stickBody } from './stickBody';
-
-/** Deterministic random frames: axis-angle up to ~1.2 rad per joint, translation within 1 m. */
-function randomFrames(n: number, seed: number): Float32Array {
-  let s = seed >>> 0;
-  const rnd = () => { s = (s * 1664525 + 1013904223) >>> 0; return s / 2 ** 32 - 0.5; };
-  const out = new Float32Array(n * FRAME_DIM);
-  const poses = new Float64Array(156), trans = new Float64Array(3);
-  for (let f = 0; f < n; f++) {
-    for (let k = 0; k < 156; k++) poses[k] = rnd() * 2.4;
-    for (let k = 0; k < 3; k++) trans[k] = rnd() * 2;
-    axisAngleToFrame(poses, 0, trans, 0, out, f * FRAME_DIM);
-  }
-  return out;
-}
 
 describe('SkinnedBody', () => {
   const body = stickBody();
