@@ -15,6 +15,16 @@ if str(REPO) not in sys.path:
 from export import frame, rotations  # noqa: E402
 
 
+@pytest.fixture(scope="module")
+def one_thread():
+    """2 shared cores: torch's default thread pool oversubscribes them (20x slower steps). Modules
+    that train or export models use it with `pytestmark = pytest.mark.usefixtures("one_thread")`."""
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)
+
+
 @pytest.fixture
 def repo_root() -> Path:
     return REPO

@@ -25,12 +25,7 @@ LABELS = ["walk", "kick", "wave"]
 STYLES = ["calm", "angry"]
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _one_thread():
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_thread")  # conftest.py
 
 
 def _rest() -> np.ndarray:
