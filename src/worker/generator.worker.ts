@@ -117,8 +117,8 @@ async function load(id: number, models: ModelFile[], prefer: 'auto' | Backend): 
     mark('sessions');
     // The warm-up only serves to compare backends: with WASM the only one, the first real step
     // runs at once (it pays the same first-run cost the warm-up would have).
-    const ms = gpu ? await warmup(r, macvae.f.latent) : NaN;
-    if (gpu) { warmupMs.wasm = ms; mark('warmup'); }
+    let ms = NaN;
+    if (gpu) { ms = warmupMs.wasm = await warmup(r, macvae.f.latent); mark('warmup'); }
     best = { r, ep: 'wasm', ms };
   }
   if (gpu) {
