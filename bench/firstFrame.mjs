@@ -62,6 +62,7 @@ export async function firstFrame(browserCtxFactory, url, { runs = 3, log = () =>
     const page = await ctx.newPage();
     try {
       await page.goto(url);
+      await page.waitForFunction(() => window.__multiact !== undefined, null, { timeout: 60e3 });
       await page.evaluate(() => window.__multiact.appReady);
       await page.waitForFunction(() => document.querySelectorAll('.palette-chip').length > 0 || window.__multiact.genStatus().kind === 'error', null, { timeout: 60e3 });
       const gen = await page.evaluate(() => window.__multiact.genStatus());

@@ -18,6 +18,7 @@ import type { BackendPreference } from './worker/protocol';
 import { FileDrop } from './viewer/FileDrop';
 import { PlayerControls } from './viewer/PlayerControls';
 import { Viewer } from './viewer/Viewer';
+import { earlyWorker } from './earlyWorker';
 
 const FPS = 20;
 const BUNDLE = 'models/';
@@ -35,8 +36,6 @@ function byId<T extends HTMLElement>(id: string): T {
 }
 
 performance.mark('main:eval');
-// The generator worker first: its script (onnxruntime's glue) loads while the viewer starts.
-const earlyWorker = new Worker(new URL('./worker/generator.worker.ts', import.meta.url), { type: 'module' });
 const stage = byId<HTMLDivElement>('stage');
 const statusEl = byId<HTMLParagraphElement>('status');
 const viewer = new Viewer(stage, { fps: FPS, loop: true, follow: true, autoplay: true });

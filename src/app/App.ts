@@ -4,7 +4,7 @@
  */
 import type { Body } from '../core/body';
 import { modelOf, parseManifest, show, type Manifest } from '../core/manifest';
-import { assemble, MultiActLoop, type SegmentState, type StepResult } from '../core/multiact';
+import { assemble, MultiActLoop, type ActorBatch, type MacvaeBatch, type SegmentState, type StepResult } from '../core/multiact';
 import { randomSeed } from '../core/rng';
 import { decodeShareLink, encodeShareLink } from '../core/shareLink';
 import {
@@ -300,7 +300,16 @@ export class App {
     );
     this.client = client;
     performance.mark('app:generator');
-    this.loop = new MultiActLoop(client, m, {
+    // The first MACVAE step waits (at most 300 ms) until the first motion is on screen: on a
+    // 2-core machine with software WebGL, starting it at once slowed those first frames 2-3x.
+    const runner = {
+      actor: (b: ActorBatch) => client.actor(b),
+      macvae: async (b: MacvaeBatch) => {
+        if (this.viewer.numFrames > 0) await this.viewer.motionPresented(300);
+        return client.macvae(b);
+      },
+    };
+    this.loop = new MultiActLoop(runner, m, {
       reset: (keep) => this.rebuildMotion(keep),
       step: (i, r, seg) => {
         // While an imported file or an alternative take is shown, the motion is rebuilt afterwards.

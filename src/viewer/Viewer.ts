@@ -27,14 +27,19 @@ export interface ViewerOptions {
   preserveDrawingBuffer?: boolean;
   pixelRatio?: number;
   /**
-   * Draw the first frames without the environment map and shadows, and add them (enhance()) once a
-   * motion frame has been on screen, or when the page calls enhance(), or after `enhanceAfterMs`.
-   * With software WebGL (SwiftShader) the environment's PMREM passes and the shadow programs cost
-   * seconds of GPU-process time that would otherwise come before the first frame. Default true.
+   * Draw the first frames at half the pixel ratio and without the environment map and shadows, and
+   * add them (enhance()) once a motion has been on screen for 8 display frames, or when the page
+   * calls enhance(), or after `enhanceAfterMs`. With software WebGL (SwiftShader) the environment's
+   * PMREM passes and the shadow programs cost seconds of GPU-process time that would otherwise come
+   * before the first frame, and a frame at half the pixel ratio costs 33 ms against 56 ms (840x445
+   * canvas). On a GPU the first quality step passes within ~130 ms. Default true.
    */
   progressive?: boolean;
   enhanceAfterMs?: number;
 }
+
+/** The pixel ratio of the progressive first frames, as a fraction of full quality's. */
+const PROGRESSIVE_PIXEL_SCALE = 0.5;
 
 export type ViewerEvent = PlayerEvent;
 export type { FrameEventDetail };
@@ -69,9 +74,12 @@ export class Viewer {
   private dirty = true;
   private bodyHeight = 1.7;
   private readonly shadows: boolean;
+  /** The pixel ratio of full quality (the progressive first frames draw at a fraction of it). */
+  private readonly pixelRatio: number;
   private enhanced = false;
   /** Ticks since a frame with a motion was drawn (-1: none yet). */
   private motionTicks = -1;
+  private presentedWaiters: (() => void)[] = [];
   private readonly enhanceAt: number;
   private renders = 0;
   private hold: object | null = null;
@@ -89,12 +97,13 @@ export class Viewer {
     } catch (err) {
       throw new Error(`Viewer: WebGL is not available in this browser (${err instanceof Error ? err.message : String(err)})`);
     }
-    renderer.setPixelRatio(opts.pixelRatio ?? Math.min(window.devicePixelRatio || 1, 2));
+    this.pixelRatio = opts.pixelRatio ?? Math.min(window.devicePixelRatio || 1, 2);
+    const progressive = opts.progressive ?? true;
+    renderer.setPixelRatio(progressive ? this.pixelRatio * PROGRESSIVE_PIXEL_SCALE : this.pixelRatio);
     renderer.outputColorSpace = SRGBColorSpace;
     renderer.toneMapping = ACESFilmicToneMapping;
     renderer.toneMappingExposure = 1.0;
     this.shadows = opts.shadows ?? true;
-    const progressive = opts.progressive ?? true;
     this.enhanceAt = progressive ? performance.now() + (opts.enhanceAfterMs ?? 10000) : -Infinity;
     renderer.shadowMap.enabled = this.shadows && !progressive;
     renderer.shadowMap.type = PCFShadowMap;
@@ -134,8 +143,8 @@ export class Viewer {
   }
 
   /**
-   * Full quality: the room environment map (PMREM) and, where enabled, shadows. Idempotent; the
-   * next render recompiles the materials that use them.
+   * Full quality: the full pixel ratio, the room environment map (PMREM) and, where enabled,
+   * shadows. Idempotent; the next render recompiles the materials that use them.
    */
   enhance(): void {
     if (this.enhanced || this.disposed) return;
@@ -145,6 +154,10 @@ export class Viewer {
     this.envMap = pmrem.fromScene(new RoomEnvironment(), 0.04).texture;
     pmrem.dispose();
     this.scene.environment = this.envMap;
+    if (this.renderer.getPixelRatio() !== this.pixelRatio) {
+      this.renderer.setPixelRatio(this.pixelRatio);
+      this.resize();
+    }
     if (this.shadows) {
       this.renderer.shadowMap.enabled = true;
       this.lighting.key.castShadow = true;
@@ -167,6 +180,18 @@ export class Viewer {
     const release = () => { if (this.hold === token) { this.hold = null; this.dirty = true; } };
     void until.then(release, release);
     setTimeout(release, maxMs);
+  }
+
+  /**
+   * Resolves once a motion has been on screen for two display frames, or after `maxMs` (a hidden
+   * tab draws nothing); at once after that.
+   */
+  motionPresented(maxMs: number): Promise<void> {
+    if (this.motionTicks >= 2) return Promise.resolve();
+    return new Promise((resolve) => {
+      this.presentedWaiters.push(resolve);
+      setTimeout(resolve, maxMs);
+    });
   }
 
   /** Whether enhance() has run (environment map and shadows in use). */
@@ -317,11 +342,12 @@ export class Viewer {
       this.lighting.follow(this.root);
       if (this.rig.update(this.root, dt)) this.dirty = true;
     } else if (this.rig.update(null, dt)) this.dirty = true;
-    // A motion has been on screen for a few display frames: now add the heavy parts.
-    if (!this.enhanced) {
-      if (this.motionTicks >= 0) this.motionTicks++;
-      if (this.motionTicks >= 8 || t >= this.enhanceAt) this.enhance();
+    if (this.motionTicks >= 0 && this.motionTicks < 8) {
+      this.motionTicks++;
+      if (this.motionTicks === 2) for (const w of this.presentedWaiters.splice(0)) w();
     }
+    // A motion has been on screen for a few display frames: now add the heavy parts.
+    if (!this.enhanced && (this.motionTicks >= 8 || t >= this.enhanceAt)) this.enhance();
     if (!this.dirty || this.hold) return;
     this.dirty = false;
     if (this.renders++ < 3) performance.mark(`viewer:render${this.renders}`);

@@ -4,13 +4,15 @@
  *
  * Backend: WASM by default (multi-threaded when the page is cross-origin isolated, else one
  * thread); where WebGPU gives an adapter, both are warmed up and the faster one is kept (or the one
- * `prefer` names); with WASM alone there is no warm-up, the first request runs at once. Any
+ * `prefer` names); with WASM alone there is no warm-up, the first request runs at once. The WASM
+ * runtime starts as the worker starts, before the models arrive. Any
  * failure falls back to WASM with a note. Requests run one at a time.
  */
 import wasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.wasm?url';
 import asyncifyWasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.asyncify.wasm?url';
 import type * as Ort from 'onnxruntime-web';
 import { OrtStepRunner, verifyModelBytes, type OrtModule } from './ortRunner';
+import { startWasmRuntime } from './startRuntime';
 import {
   requestProblem, toErrorData, transferables, type Backend, type LoadInfo, type ModelFile, type WorkerRequest, type WorkerResponse,
 } from './protocol';
@@ -63,6 +65,19 @@ function threads(): number {
  */
 const gpuProbe = webgpuAvailable();
 
+/**
+ * The WASM runtime starts as the worker starts, while the page reads the manifest and the models
+ * download (startRuntime.ts), without waiting for the WebGPU probe: WASM sessions always come from
+ * this plain build, and the WebGPU build (which carries its own WASM) is imported only for a
+ * WebGPU session.
+ */
+const wasmRuntime: Promise<OrtFull> = (async () => {
+  const ort = await startWasmRuntime((await ortWasm) as unknown as OrtFull, { wasmUrl, threads: threads() });
+  mark('runtime');
+  return ort;
+})();
+wasmRuntime.catch(() => {}); // an error surfaces where load() awaits it
+
 async function webgpuAvailable(): Promise<boolean> {
   const gpu = (self.navigator as Navigator & { gpu?: { requestAdapter(): Promise<unknown> } }).gpu;
   if (!gpu) return false;
@@ -98,23 +113,30 @@ async function load(id: number, models: ModelFile[], prefer: 'auto' | Backend): 
   if (!macvae) throw new Error('generator.worker: load got no macvae model');
   const n = threads();
   if (n === 1 && !self.crossOriginIsolated) notes.push('one WASM thread: the page is not cross-origin isolated');
-  const gpu = await gpuP;
-  if (prefer === 'webgpu' && !gpu) notes.push('WebGPU was asked for but this browser gives no adapter; using WASM');
-  const ort = (gpu ? await import('onnxruntime-web/webgpu') : await ortWasm) as unknown as OrtFull;
-  ort.env.wasm.wasmPaths = { wasm: gpu ? asyncifyWasmUrl : wasmUrl };
-  ort.env.wasm.numThreads = n;
-  ort.env.wasm.proxy = false;
-  mark('ort-imported');
   const specs = files.map(({ f, bytes }) => ({ kind: f.kind, bytes, output: f.outputs[0] ?? 'motion' }));
-  const build = (ep: Backend) => OrtStepRunner.create(ort, specs.map((s) => ({ ...s, bytes: s.bytes.slice() })), {
+  // MACVAE's session is made by its first step (a warm-up, or the first real MACVAE step): the first
+  // motion, ACTOR's, does not wait on it.
+  const build = (ort: OrtModule, ep: Backend) => OrtStepRunner.create(ort, specs.map((s) => ({ ...s, bytes: s.bytes.slice() })), {
     executionProviders: [ep], graphOptimizationLevel: 'all',
-  });
-  post({ type: 'progress', id, message: 'starting the model (WASM)' });
+  }, { defer: 'macvae' });
+  const buildWasm = async () => {
+    const ort = await wasmRuntime;
+    mark('ort-imported');
+    post({ type: 'progress', id, message: 'starting the model (WASM)' });
+    const r = await build(ort, 'wasm');
+    mark('sessions');
+    return r;
+  };
+  // The WASM session starts now; the WebGPU probe's answer (which can take a while) is awaited after.
+  const wasmFirst = prefer !== 'webgpu' ? buildWasm() : null;
+  wasmFirst?.catch(() => {}); // awaited below
+  const gpu = await gpuP;
+  mark('gpu-probed');
+  if (prefer === 'webgpu' && !gpu) notes.push('WebGPU was asked for but this browser gives no adapter; using WASM');
   let best: { r: OrtStepRunner; ep: Backend; ms: number } | null = null;
   const warmupMs: LoadInfo['warmupMs'] = {};
-  if (prefer !== 'webgpu' || !gpu) {
-    const r = await build('wasm');
-    mark('sessions');
+  if (wasmFirst || !gpu) {
+    const r = await (wasmFirst ?? buildWasm());
     // The warm-up only serves to compare backends: with WASM the only one, the first real step
     // runs at once (it pays the same first-run cost the warm-up would have).
     let ms = NaN;
@@ -124,7 +146,11 @@ async function load(id: number, models: ModelFile[], prefer: 'auto' | Backend): 
   if (gpu) {
     post({ type: 'progress', id, message: 'trying WebGPU' });
     try {
-      const r = await build('webgpu');
+      const ort = (await import('onnxruntime-web/webgpu')) as unknown as OrtFull;
+      ort.env.wasm.wasmPaths = { wasm: asyncifyWasmUrl };
+      ort.env.wasm.numThreads = n;
+      ort.env.wasm.proxy = false;
+      const r = await build(ort, 'webgpu');
       const ms = await warmup(r, macvae.f.latent);
       warmupMs.webgpu = ms;
       if (!best || ms < best.ms) {
@@ -137,7 +163,7 @@ async function load(id: number, models: ModelFile[], prefer: 'auto' | Backend): 
     } catch (e) {
       notes.push(`WebGPU failed (${(e as Error).message ?? String(e)}); using WASM`);
       if (!best) {
-        const r = await build('wasm');
+        const r = await buildWasm();
         best = { r, ep: 'wasm', ms: await warmup(r, macvae.f.latent) };
         warmupMs.wasm = best.ms;
       }

@@ -50,31 +50,59 @@ function outputOf(results: Ort.InferenceSession.OnnxValueMapType, name: string, 
   return out;
 }
 
+type Kind = 'macvae' | 'actor';
+type ModelSpec = { kind: Kind; bytes: Uint8Array; output: string };
+
+async function createSession(ort: OrtModule, m: ModelSpec, options: Ort.InferenceSession.SessionOptions): Promise<Session> {
+  try {
+    return await ort.InferenceSession.create(m.bytes, options);
+  } catch (e) {
+    throw new Error(`ortRunner: could not load the ${m.kind} model: ${(e as Error).message ?? String(e)}`);
+  }
+}
+
 export class OrtStepRunner implements StepRunner {
+  /** A session whose creation was deferred (create's `defer`); made by its first step. */
+  private pending: { spec: ModelSpec; options: Ort.InferenceSession.SessionOptions; session?: Promise<Session> } | null = null;
+
   constructor(
     private ort: OrtModule,
-    private sessions: { macvae: Session; actor?: Session },
+    private sessions: { macvae?: Session; actor?: Session },
     private outputNames: { macvae: string; actor?: string },
   ) {}
 
-  /** Creates sessions from model bytes. */
+  /**
+   * Creates sessions from model bytes (needs a macvae model). `defer: 'macvae'` (where an actor model
+   * is given) creates only the actor session now, so that a first step, which is always ACTOR's, need
+   * not wait for MACVAE's; the macvae session is then created by the first macvae step, and an
+   * error creating it is that step's error (and every later one's).
+   */
   static async create(
     ort: OrtModule,
-    models: { kind: 'macvae' | 'actor'; bytes: Uint8Array; output: string }[],
+    models: ModelSpec[],
     options: Ort.InferenceSession.SessionOptions,
+    opts: { defer?: 'macvae' } = {},
   ): Promise<OrtStepRunner> {
+    const macvae = models.find((m) => m.kind === 'macvae');
+    if (!macvae) throw new Error('ortRunner: no macvae model given');
+    const defer = opts.defer === 'macvae' && models.some((m) => m.kind === 'actor') ? macvae : null;
     const sessions: { macvae?: Session; actor?: Session } = {};
     const outputs: { macvae?: string; actor?: string } = {};
     for (const m of models) {
-      try {
-        sessions[m.kind] = await ort.InferenceSession.create(m.bytes, options);
-      } catch (e) {
-        throw new Error(`ortRunner: could not load the ${m.kind} model: ${(e as Error).message ?? String(e)}`);
-      }
+      if (m !== defer) sessions[m.kind] = await createSession(ort, m, options);
       outputs[m.kind] = m.output;
     }
-    if (!sessions.macvae || !outputs.macvae) throw new Error('ortRunner: no macvae model given');
-    return new OrtStepRunner(ort, { macvae: sessions.macvae, actor: sessions.actor }, { macvae: outputs.macvae, actor: outputs.actor });
+    const runner = new OrtStepRunner(ort, sessions, { macvae: macvae.output, actor: outputs.actor });
+    if (defer) runner.pending = { spec: defer, options };
+    return runner;
+  }
+
+  private macvaeSession(): Promise<Session> {
+    if (this.sessions.macvae) return Promise.resolve(this.sessions.macvae);
+    const p = this.pending;
+    if (!p) throw new Error('ortRunner: no macvae session'); // create() guarantees one or the other
+    p.session ??= createSession(this.ort, p.spec, p.options).then((s) => { this.sessions.macvae = s; return s; });
+    return p.session;
   }
 
   get hasActor(): boolean {
@@ -94,7 +122,7 @@ export class OrtStepRunner implements StepRunner {
       z_p: new ort.Tensor('float32', b.zP, [b.batch, D]),
       z_c: new ort.Tensor('float32', b.zC, [b.batch, D]),
     };
-    const res = await this.sessions.macvae.run(feeds);
+    const res = await (await this.macvaeSession()).run(feeds);
     return outputOf(res, this.outputNames.macvae, b.batch, 'ortRunner.macvae');
   }
 
@@ -113,7 +141,10 @@ export class OrtStepRunner implements StepRunner {
   }
 
   async release(): Promise<void> {
-    await this.sessions.macvae.release();
+    const pending = this.pending?.session;
+    if (pending) await pending.catch(() => {}); // created (or failed) before it can be released
+    this.pending = null;
+    await this.sessions.macvae?.release();
     await this.sessions.actor?.release();
   }
 }

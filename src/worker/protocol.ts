@@ -34,7 +34,10 @@ export type WorkerRequest =
 export interface LoadInfo {
   backend: Backend;
   threads: number;
-  /** Time to fetch, check and create the sessions (ms). */
+  /**
+   * Time to fetch and check the models and create the sessions the first step needs (ms). With an
+   * actor model, MACVAE's session is made by the first MACVAE step (or a warm-up) instead.
+   */
   loadMs: number;
   /** One warm-up MACVAE step after load (ms), per backend compared (empty: WASM alone, no warm-up). */
   warmupMs: Partial<Record<Backend, number>>;

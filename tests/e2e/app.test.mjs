@@ -85,10 +85,35 @@ describe('timeline app', { timeout: 400_000 }, () => {
   it('a share link replays identical frames in a fresh page', async (t) => {
     assert.ok(shared, 'needs the first test');
     const hash = new URL(shared.url).hash;
-    const { page, errors } = await app.open(hash);
+    const page0 = await app.newPage();
+    // Progressive drawing: until enhance(), half the pixel ratio; after it, the full one. Sampled
+    // every display frame from the moment the page's code has run.
+    await page0.addInitScript(() => {
+      const samples = (window.__viewSamples = []);
+      const poll = () => {
+        const v = window.__multiact?.viewer;
+        if (v) samples.push([v.isEnhanced, v.renderer.getPixelRatio(), v.numFrames]);
+        if (!v?.isEnhanced) requestAnimationFrame(poll);
+      };
+      requestAnimationFrame(poll);
+    });
+    const { page, errors } = await app.open(hash, { page: page0 });
     await appReady(page);
     const tl = await page.evaluate(() => window.__multiact.timeline());
     await waitGenerated(page, tl.segments.length);
+    // The first MACVAE step waited for the first motion frames: they have been on screen.
+    await page.evaluate(() => window.__multiact.viewer.motionPresented(30_000));
+    await page.waitForFunction(() => window.__multiact.viewer.isEnhanced, null, { timeout: 30_000 });
+    const { samples, full, width, css, ratio } = await page.evaluate(() => {
+      const r = window.__multiact.viewer.renderer;
+      return { samples: window.__viewSamples, full: Math.min(window.devicePixelRatio || 1, 2), width: r.domElement.width, css: r.domElement.clientWidth, ratio: r.getPixelRatio() };
+    });
+    const before = samples.filter(([enhanced]) => !enhanced);
+    t.diagnostic(`${before.length} display frames before enhance(), ${before.filter((x) => x[2] > 0).length} of them with motion`);
+    assert.ok(before.length > 0, 'the viewer was enhanced before the page\'s first display frame');
+    for (const [, r] of before) assert.equal(r, full / 2, `a first frame drawn at pixel ratio ${r}, not ${full / 2}`);
+    assert.equal(ratio, full);
+    assert.equal(width, Math.round(css * full), 'the canvas is drawn at the full pixel ratio after enhance()');
     const got = await page.evaluate(() => window.__multiact.frames());
     t.diagnostic(`link ${hash.length} chars; ${got.length / 315} frames`);
     assert.equal(got.length, shared.frames.length);

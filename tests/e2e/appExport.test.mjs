@@ -5,7 +5,7 @@
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import { after, before, describe, it } from 'node:test';
-import { dropFile, startApp } from './harness.mjs';
+import { dropFile, hookReady, startApp } from './harness.mjs';
 import { openFresh, waitGenerated } from './appHelpers.mjs';
 
 /** The rotation a raw 6D stands for (Gram-Schmidt, as the viewer and the exporters read it). */
@@ -90,16 +90,16 @@ describe('export and errors', { timeout: 400_000 }, () => {
     const hash = new URL(await p0.evaluate(() => window.__multiact.shareUrl())).hash;
     await p0.close();
 
-    const { page } = await app.open('', { waitReady: false });
-    await page.route('**/models/macvae.onnx', async (route) => {
+    // The route is in place before the page's first request (the worker fetches the models early).
+    const fresh = await app.newPage();
+    await fresh.route('**/models/macvae.onnx', async (route) => {
       const res = await route.fetch();
       const body = Buffer.from(await res.body());
       body[body.length >> 1] ^= 0xff;
       await route.fulfill({ response: res, body });
     });
-    await page.goto(`${app.url}${hash}`, { waitUntil: 'domcontentloaded' });
-    await page.waitForFunction(() => window.__multiact?.appReady, null, { timeout: 60_000 });
-    await page.evaluate(() => window.__multiact.appReady);
+    const { page } = await app.open(hash, { page: fresh, waitReady: false });
+    await hookReady(page, 'appReady');
     await page.waitForFunction(() => window.__multiact.genStatus().kind === 'error', null, { timeout: 60_000 });
     const st = await page.evaluate(() => window.__multiact.genStatus());
     assert.match(st.text, /macvae\.onnx is corrupt: sha256/);

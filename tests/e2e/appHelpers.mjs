@@ -1,4 +1,5 @@
 /** Helpers for the timeline app's end-to-end tests (drag chips, wait for generation). */
+import { hookReady } from './harness.mjs';
 
 /** Drags palette chip `label` onto the timeline at its end (pointer events, like a mouse user). */
 export async function dragChip(page, label) {
@@ -34,7 +35,7 @@ export async function waitGenerated(page, n, timeout = 120_000) {
 }
 
 export async function appReady(page) {
-  await page.evaluate(() => window.__multiact.appReady);
+  await hookReady(page, 'appReady');
   await page.waitForFunction(() => document.querySelectorAll('.palette-chip').length > 0 || window.__multiact.genStatus().kind === 'error', null, { timeout: 30_000 });
 }
 
@@ -44,7 +45,7 @@ export async function openFresh(app, query = '') {
   await page.evaluate(() => localStorage.clear());
   await page.reload({ waitUntil: 'load' });
   errors.length = 0; // the reload aborts the first load's requests (worker script): not errors
-  await page.evaluate(() => window.__multiact.ready);
+  await hookReady(page);
   await appReady(page);
   return { page, errors };
 }

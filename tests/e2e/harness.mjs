@@ -106,6 +106,15 @@ export async function launchBrowser(viewport = { width: 1000, height: 720 }) {
  * Build, serve, launch. `open(query)` loads the page, collects console errors and page errors into
  * `errors`, and waits for `window.__multiact.ready`.
  */
+/**
+ * Waits for the page's debug hook (window.__multiact appears once main.ts has run, which boot.ts
+ * loads as its own chunk, so after the load event), then for its `what` promise (ready, appReady).
+ */
+export async function hookReady(page, what = 'ready') {
+  await page.waitForFunction(() => window.__multiact !== undefined, null, { timeout: 60_000 });
+  await page.evaluate((k) => window.__multiact[k], what);
+}
+
 export async function startApp(opts = {}) {
   const server = await startServer();
   let browser;
@@ -113,15 +122,20 @@ export async function startApp(opts = {}) {
   const pages = [];
   return {
     url: server.url,
-    async open(query = '', { waitReady = true } = {}) {
+    /** A new page of the test browser (e.g. to add init scripts before open(query, { page })). */
+    async newPage() {
       const page = await browser.context.newPage();
       pages.push(page);
+      return page;
+    },
+    async open(query = '', { waitReady = true, page: given = null } = {}) {
+      const page = given ?? await this.newPage();
       const errors = [];
       page.on('console', (m) => { if (m.type() === 'error') errors.push(`console.error: ${m.text()}`); });
       page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
       page.on('requestfailed', (r) => errors.push(`requestfailed: ${r.url()} ${r.failure()?.errorText}`));
       await page.goto(server.url + query, { waitUntil: 'load' });
-      if (waitReady) await page.evaluate(() => window.__multiact.ready);
+      if (waitReady) await hookReady(page);
       return { page, errors };
     },
     screenshot: (page, name, o = {}) => screenshot(page, name, o),

@@ -12,7 +12,7 @@ import path from 'node:path';
 import { after, before, describe, it } from 'node:test';
 import { pathToFileURL } from 'node:url';
 import { transformWithOxc } from 'vite';
-import { buildOnce, decodePng, diffPixels, frames, OUT_DIR, ROOT, startApp } from './harness.mjs';
+import { buildOnce, decodePng, diffPixels, frames, hookReady, OUT_DIR, ROOT, startApp } from './harness.mjs';
 import { dragChip, openFresh, waitGenerated } from './appHelpers.mjs';
 
 const FIXTURE = path.join(ROOT, 'tests/fixtures/official');
@@ -212,14 +212,14 @@ describe('official MultiAct folder and SMPL-H body', { timeout: 1_500_000 }, () 
     await page.locator('#smplh-file').setInputFiles({ name: 'a.npz', mimeType: 'application/octet-stream', buffer: bytes });
     await page.waitForFunction((k) => window.__multiact.bodyVertices() === k, N, { timeout: 30_000 });
     await page.reload({ waitUntil: 'load' });
-    await page.evaluate(() => window.__multiact.ready);
+    await hookReady(page);
     assert.equal(await page.evaluate(() => window.__multiact.bodyVertices()), cc0, 'not kept without the tick');
     // Ticked: kept across a reload.
     await page.locator('.smplh-keep-box').check();
     await page.locator('#smplh-file').setInputFiles({ name: 'kept.npz', mimeType: 'application/octet-stream', buffer: bytes });
     await page.waitForFunction(() => /Kept on this device/.test(window.__multiact.smplhMessage().text), null, { timeout: 30_000 });
     await page.reload({ waitUntil: 'load' });
-    await page.evaluate(() => window.__multiact.ready);
+    await hookReady(page);
     await page.waitForFunction((k) => window.__multiact.bodyVertices() === k, N, { timeout: 30_000 });
     assert.match((await page.evaluate(() => window.__multiact.smplhMessage())).text, /kept\.npz.*kept on this device/);
     assert.equal(await page.locator('.smplh-keep-box').isChecked(), true);
@@ -227,7 +227,7 @@ describe('official MultiAct folder and SMPL-H body', { timeout: 1_500_000 }, () 
     await page.locator('.smplh-forget').click();
     await page.waitForFunction((k) => window.__multiact.bodyVertices() === k, cc0, { timeout: 10_000 });
     await page.reload({ waitUntil: 'load' });
-    await page.evaluate(() => window.__multiact.ready);
+    await hookReady(page);
     await page.waitForTimeout(300);
     assert.equal(await page.evaluate(() => window.__multiact.bodyVertices()), cc0, 'forgotten');
     await page.close();
@@ -243,8 +243,8 @@ describe('official MultiAct folder and SMPL-H body', { timeout: 1_500_000 }, () 
     const u = new URL(await page.evaluate(() => window.__multiact.shareUrl()));
     u.searchParams.set('model', 'nosuchmodel');
     await page.goto(u.toString(), { waitUntil: 'load' });
-    await page.evaluate(() => window.__multiact.ready);
-    await page.evaluate(() => window.__multiact.appReady);
+    await hookReady(page);
+    await hookReady(page, 'appReady');
     await page.waitForFunction(() => document.querySelectorAll('.palette-chip').length > 0);
     assert.equal(await page.evaluate(() => window.__multiact.modelId()), defId);
     const mm = await page.evaluate(() => window.__multiact.modelMessage());
@@ -270,7 +270,7 @@ describe('official MultiAct folder and SMPL-H body', { timeout: 1_500_000 }, () 
     assert.equal(await page.evaluate(() => window.__multiact.modelId()), defId);
     await page.locator('#model-files').setInputFiles(files);
     await page.waitForFunction(() => window.__multiact.modelId() === 'multiact-official', null, { timeout: 30_000 });
-    await page.evaluate(() => window.__multiact.appReady);
+    await hookReady(page, 'appReady');
     await page.waitForFunction(() => document.querySelectorAll('.palette-chip').length === 53, null, { timeout: 30_000 });
     const labels = await page.$$eval('.palette-chip', (els) => els.map((e) => e.dataset.label));
     for (const l of [labels[5], labels[6], labels[7]]) await drag(page, l);

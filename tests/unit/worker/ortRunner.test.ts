@@ -22,7 +22,7 @@ function flat(v: unknown): number[] {
   return Array.isArray(v) ? v.flatMap(flat) : [v as number];
 }
 
-async function loadRunner(d: string) {
+async function readSpecs(d: string) {
   const m = parseManifest(fs.readFileSync(path.join(d, 'manifest.json'), 'utf8'));
   const specs = [];
   for (const e of m.models) {
@@ -30,8 +30,34 @@ async function loadRunner(d: string) {
     await verifyModelBytes(bytes, e.file, e.bytes, e.sha256);
     specs.push({ kind: e.kind, bytes, output: e.outputs[0].name });
   }
-  const runner = await OrtStepRunner.create(ort, specs, { executionProviders: ['wasm'], graphOptimizationLevel: 'all' });
+  return { m, specs };
+}
+
+const OPTIONS = { executionProviders: ['wasm'], graphOptimizationLevel: 'all' } as const;
+
+async function loadRunner(d: string) {
+  const { m, specs } = await readSpecs(d);
+  const runner = await OrtStepRunner.create(ort, specs, OPTIONS);
   return { m, runner };
+}
+
+/** onnxruntime with its session creations counted. */
+function countingOrt() {
+  const counted = {
+    creates: 0,
+    Tensor: ort.Tensor,
+    InferenceSession: {
+      create: (...a: Parameters<typeof ort.InferenceSession.create>) => { counted.creates++; return ort.InferenceSession.create(...a); },
+    },
+  };
+  return counted as typeof counted & Pick<typeof ort, 'Tensor' | 'InferenceSession'>;
+}
+
+/** A fixed MACVAE batch: a standing pose (identity 6D rows) as the previous motion, zero noise. */
+function standingBatch(latent: number, action: number) {
+  const prev = new Float32Array(120 * 315);
+  for (let f = 0; f < 4; f++) for (let k = 0; k < 52; k++) { prev[f * 315 + 6 * k] = 1; prev[f * 315 + 6 * k + 4] = 1; }
+  return { batch: 1, prev, prevLen: [4], transLen: [10], currLen: [30], action: [action], style: [0], zP: new Float32Array(latent), zC: new Float32Array(latent) };
 }
 
 describe.skipIf(!dir)(`ortRunner on ${dir ? path.relative(ROOT, dir) : 'no bundle'}`, () => {
@@ -100,4 +126,42 @@ describe.skipIf(!dir)(`ortRunner on ${dir ? path.relative(ROOT, dir) : 'no bundl
     flipped[5000] ^= 0xff;
     await expect(verifyModelBytes(flipped, e.file, e.bytes, e.sha256)).rejects.toThrow(/is corrupt: sha256/);
   });
+
+  it('defers the MACVAE session until its first step, with the same output', async () => {
+    const { m, specs } = await readSpecs(dir!);
+    if (!modelOf(m, 'actor')) return; // nothing to defer without an actor model
+    const latent = modelOf(m, 'macvae')!.latent;
+    const eager = await OrtStepRunner.create(ort, specs, OPTIONS);
+    const want = await eager.macvae(standingBatch(latent, 1));
+    await eager.release();
+
+    const c = countingOrt();
+    const lazy = await OrtStepRunner.create(c, specs, OPTIONS, { defer: 'macvae' });
+    expect(c.creates).toBe(1); // the actor session only
+    await lazy.actor({ batch: 1, action: [0], style: [0], length: [40], z: new Float32Array(latent) });
+    expect(c.creates).toBe(1);
+    // Two steps at once share one creation.
+    const [a, b] = await Promise.all([lazy.macvae(standingBatch(latent, 1)), lazy.macvae(standingBatch(latent, 1))]);
+    expect(c.creates).toBe(2);
+    expect(a).toEqual(want);
+    expect(b).toEqual(want);
+    await lazy.macvae(standingBatch(latent, 1));
+    expect(c.creates).toBe(2); // made once
+    await lazy.release();
+  }, 60000);
+
+  it('reports a deferred MACVAE model that does not load as that step\'s error, not as a crash', async () => {
+    const { m, specs } = await readSpecs(dir!);
+    if (!modelOf(m, 'actor')) return;
+    const broken = specs.map((s) => (s.kind === 'macvae' ? { ...s, bytes: s.bytes.subarray(0, 4096) } : s));
+    const r = await OrtStepRunner.create(ort, broken, OPTIONS, { defer: 'macvae' });
+    const latent = modelOf(m, 'macvae')!.latent;
+    await expect(r.macvae(standingBatch(latent, 0))).rejects.toThrow(/ortRunner: could not load the macvae model/);
+    await expect(r.macvae(standingBatch(latent, 0))).rejects.toThrow(/could not load the macvae model/); // again, not a crash
+    const out = await r.actor({ batch: 1, action: [0], style: [0], length: [40], z: new Float32Array(latent) });
+    expect(out.length).toBe(120 * 315); // the actor session still answers
+    await r.release();
+    // Eagerly, the same bytes fail at create.
+    await expect(OrtStepRunner.create(ort, broken, OPTIONS)).rejects.toThrow(/could not load the macvae model/);
+  }, 60000);
 });
