@@ -121,7 +121,11 @@ describe('export and errors', { timeout: 400_000 }, () => {
       const a = window.__multiact.app;
       a.insert(ls[1], 1);
       a.insert(ls[2], 2);
-      await new Promise((r) => setTimeout(r, 0)); // the step request is posted by now
+      // Until the step request is in the worker (the first MACVAE step of a page first waits for the
+      // first motion to be on screen).
+      for (const t0 = performance.now(); a.client.pending.size === 0 && performance.now() - t0 < 10_000;) {
+        await new Promise((r) => setTimeout(r, 1));
+      }
       a.client.worker.terminate();
       a.client.worker.onerror(new ErrorEvent('error', { message: 'RuntimeError: simulated crash' }));
     }, labels);
