@@ -208,10 +208,29 @@ def _log(run_dir: str, record: dict, name: str = "log.txt") -> None:
     print(line, flush=True)
 
 
+def mean_target_frame(data: Data) -> Tensor:
+    """The mean of the frames a model must produce (MACVAE: [T, S_c] of each window; ACTOR: the
+    segment), (315,)."""
+    w = data.frames.shape[1]
+    t = torch.arange(w)[None, :]  # (1, W)
+    start = data.prev_len[:, None]
+    valid = (t >= start) & (t < start + data.trans_len[:, None] + data.curr_len[:, None])  # (N, W)
+    return data.frames[valid].mean(0)
+
+
+def init_output_bias(model, mean_frame: Tensor) -> None:
+    """Starts the output layer's bias at the mean target frame. From a near-zero start, the 6D rows
+    of a joint can settle on the wrong side of zero: MACVAE runs that began so twisted spine1 and spine2
+    ~177 deg in opposite senses (export/joint_angles.py), a minimum the losses do not leave."""
+    layer = model.dec_out.conv if model.config.kind == "macvae" else model.out
+    with torch.no_grad():
+        layer.bias.copy_(mean_frame.to(layer.bias.dtype))
+
+
 def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVertices, run_dir: str,
           minutes: float, batch_size: int = 32, lr: float = 1e-4, seed: int = 0, resume: bool = False,
           log_every_s: float = 20.0, val_every_s: float = 60.0, ckpt_every_s: float = 60.0,
-          max_steps: int | None = None, extra_info: dict | None = None) -> dict:
+          max_steps: int | None = None, extra_info: dict | None = None, mean_init: bool = True) -> dict:
     """The training loop. The budget is CPU time of this process (time.process_time, one thread),
     summed over all resumes: on a shared machine wall-clock would hand runs unequal compute.
     Validation time is not counted. Logs give both CPU seconds (elapsed_s) and wall seconds."""
@@ -236,11 +255,14 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
             if os.path.exists(os.path.join(run_dir, name)):
                 os.remove(os.path.join(run_dir, name))
         model = build_model(model_config)
+        if mean_init:
+            init_output_bias(model, mean_target_frame(train_data))
         opt = torch.optim.AdamW(model.parameters(), lr=lr)
         n_params = sum(p.numel() for p in model.parameters())
         _log(run_dir, {"event": "start", "config": model_config.to_dict(), "params": n_params,
                        "train": len(train_data), "val": len(val_data), "batch_size": batch_size, "lr": lr,
                        "seed": seed, "minutes": minutes, "weights": losses.WEIGHTS.to_dict(),
+                       "output_bias": "mean target frame" if mean_init else "default",
                        **(extra_info or {})})
     model.train()
 
@@ -333,6 +355,8 @@ def main(argv=None) -> None:
     ap.add_argument("--minutes", type=float, required=True,
                     help="training budget in CPU minutes of this process (all resumes; validation excluded)")
     ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--no-mean-init", action="store_true",
+                    help="leave the output bias at PyTorch's default (runs before 2026-12-13 17:00 UTC)")
     ap.add_argument("--preset", choices=sorted(PRESETS), default="small")
     ap.add_argument("--d-model", type=int)
     ap.add_argument("--layers", type=int, help="encoder and decoder layers")
@@ -381,7 +405,7 @@ def main(argv=None) -> None:
     cfg = make_config(args, labels, styles)
     train(cfg, tr, va, body, run_dir, args.minutes, args.batch_size, args.lr, args.seed, args.resume,
           val_every_s=args.val_every, extra_info={"data": source, "vertices": args.vertices,
-                                                   "threads": args.threads})
+                                                   "threads": args.threads}, mean_init=not args.no_mean_init)
 
 
 if __name__ == "__main__":

@@ -77,3 +77,20 @@ def test_actor_short_run_lowers_val_loss(tmp_path):
     _run(tmp_path, "actor", 12)
     curve = [json.loads(x) for x in (tmp_path / "actor" / "curve.jsonl").read_text().splitlines()]
     assert curve[-1]["val_total"] < 0.8 * curve[0]["val_total"]
+
+
+@pytest.mark.parametrize("kind", ["macvae", "actor"])
+def test_output_bias_starts_at_the_mean_target_frame(kind):
+    d = train.synthetic(kind, 12, 3, seed=5)
+    mean = train.mean_target_frame(d)
+    # by hand: the frames each example must produce
+    rows = [d.frames[i, int(d.prev_len[i]):int(d.prev_len[i] + d.trans_len[i] + d.curr_len[i])] for i in range(len(d))]
+    torch.testing.assert_close(mean, torch.cat(rows).mean(0))
+    common = dict(labels=["a", "b", "c"], d_model=32, n_heads=4, enc_layers=1, dec_layers=1, ff=64, dropout=0.0)
+    model = train.build_model(MACVAEConfig(**common) if kind == "macvae" else ActorConfig(**common))
+    train.init_output_bias(model, mean)
+    layer = model.dec_out.conv if kind == "macvae" else model.out
+    torch.testing.assert_close(layer.bias.detach(), mean)
+    # The 6D rows of every joint start on the data's side: the identity-like rest, never near zero.
+    a1 = mean[:312].reshape(52, 6)[:, :3]
+    assert float(a1.norm(dim=-1).min()) > 0.5
