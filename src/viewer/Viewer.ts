@@ -79,7 +79,7 @@ export class Viewer {
   private enhanced = false;
   /** Ticks since a frame with a motion was drawn (-1: none yet). */
   private motionTicks = -1;
-  private presentedWaiters: (() => void)[] = [];
+  private readonly presentedWaiters: (() => void)[] = [];
   private readonly enhanceAt: number;
   private renders = 0;
   private hold: object | null = null;

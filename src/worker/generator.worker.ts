@@ -12,7 +12,7 @@ import wasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.wasm?url';
 import asyncifyWasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.asyncify.wasm?url';
 import type * as Ort from 'onnxruntime-web';
 import { OrtStepRunner, verifyModelBytes, type OrtModule } from './ortRunner';
-import { startWasmRuntime } from './startRuntime';
+import { configureWasm, startWasmRuntime } from './startRuntime';
 import {
   requestProblem, toErrorData, transferables, type Backend, type LoadInfo, type ModelFile, type WorkerRequest, type WorkerResponse,
 } from './protocol';
@@ -24,9 +24,6 @@ type OrtFull = OrtModule & Pick<typeof Ort, 'env'>;
 let runner: OrtStepRunner | null = null;
 const marks: [string, number][] = [['start', performance.timeOrigin + performance.now()]];
 const mark = (name: string) => { marks.push([name, performance.timeOrigin + performance.now()]); };
-/** The WASM build of onnxruntime, requested as the worker starts (before the page sends the models). */
-const ortWasm = import('onnxruntime-web/wasm');
-ortWasm.catch(() => {}); // an error surfaces where load() awaits it
 let queue: Promise<void> = Promise.resolve();
 
 function post(msg: WorkerResponse): void {
@@ -72,7 +69,8 @@ const gpuProbe = webgpuAvailable();
  * WebGPU session.
  */
 const wasmRuntime: Promise<OrtFull> = (async () => {
-  const ort = await startWasmRuntime((await ortWasm) as unknown as OrtFull, { wasmUrl, threads: threads() });
+  const ort = (await import('onnxruntime-web/wasm')) as unknown as OrtFull;
+  await startWasmRuntime(ort, { wasmUrl, threads: threads() });
   mark('runtime');
   return ort;
 })();
@@ -147,9 +145,7 @@ async function load(id: number, models: ModelFile[], prefer: 'auto' | Backend): 
     post({ type: 'progress', id, message: 'trying WebGPU' });
     try {
       const ort = (await import('onnxruntime-web/webgpu')) as unknown as OrtFull;
-      ort.env.wasm.wasmPaths = { wasm: asyncifyWasmUrl };
-      ort.env.wasm.numThreads = n;
-      ort.env.wasm.proxy = false;
+      configureWasm(ort, { wasmUrl: asyncifyWasmUrl, threads: n });
       const r = await build(ort, 'webgpu');
       const ms = await warmup(r, macvae.f.latent);
       warmupMs.webgpu = ms;

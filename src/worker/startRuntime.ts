@@ -46,14 +46,19 @@ export const IDENTITY_MODEL: Uint8Array = (() => {
   return Uint8Array.from([...int(1, 7), ...field(7, graph), ...field(8, opset)]); // ModelProto
 })();
 
-/**
- * Configures `ort.env.wasm` and starts the runtime by creating (and releasing) a session on
- * IDENTITY_MODEL. Resolves to the same module, ready for the real sessions; rejects naming the cause.
- */
-export async function startWasmRuntime<T extends OrtWithEnv>(ort: T, opts: { wasmUrl: string; threads: number }): Promise<T> {
+/** Points an onnxruntime build at its WebAssembly file and sets its threads (no proxy worker). */
+export function configureWasm(ort: Pick<typeof Ort, 'env'>, opts: { wasmUrl: string; threads: number }): void {
   ort.env.wasm.wasmPaths = { wasm: opts.wasmUrl };
   ort.env.wasm.numThreads = opts.threads;
   ort.env.wasm.proxy = false;
+}
+
+/**
+ * Configures `ort.env.wasm` (configureWasm) and starts the runtime by creating (and releasing) a session on
+ * IDENTITY_MODEL. Resolves to the same module, ready for the real sessions; rejects naming the cause.
+ */
+export async function startWasmRuntime<T extends OrtWithEnv>(ort: T, opts: { wasmUrl: string; threads: number }): Promise<T> {
+  configureWasm(ort, opts);
   try {
     const s = await ort.InferenceSession.create(IDENTITY_MODEL, { executionProviders: ['wasm'] });
     await s.release();
