@@ -16,21 +16,17 @@ import torch
 
 from .corpus_data import load_corpus
 from .models import load_checkpoint
-from . import rollout
+from . import frame as frame_mod, rollout
 from .train import corpus_data
 
 JOINTS = {3: "spine1", 6: "spine2", 9: "spine3", 12: "neck", 16: "l_shoulder", 17: "r_shoulder"}
 
 
 def angles(frames: np.ndarray) -> np.ndarray:
-    """frames (N, 315) -> (N, 52) angle of each joint's local rotation (6D as PyTorch3D rows)."""
-    r6 = frames[:, :312].reshape(-1, 52, 6).astype(np.float64)  # (N, 52, 6)
-    a1, a2 = r6[..., :3], r6[..., 3:]
-    b1 = a1 / np.linalg.norm(a1, axis=-1, keepdims=True)
-    b2 = a2 - (b1 * a2).sum(-1, keepdims=True) * b1
-    b2 /= np.linalg.norm(b2, axis=-1, keepdims=True)
-    r = np.stack([b1, b2, np.cross(b1, b2)], -2)  # (N, 52, 3, 3) rows
-    return np.degrees(np.arccos(np.clip((np.trace(r, axis1=-2, axis2=-1) - 1) / 2, -1, 1)))
+    """frames (N, 315) -> (N, 52) angle of each joint's local rotation (deg)."""
+    rots, _ = frame_mod.unpack(torch.as_tensor(frames, dtype=torch.float64))  # (N, 52, 3, 3)
+    cos = ((rots.diagonal(dim1=-2, dim2=-1).sum(-1) - 1) / 2).clamp(-1, 1)  # trace -> cos(angle)
+    return np.degrees(torch.arccos(cos).numpy())
 
 
 def _row(name: str, a: np.ndarray) -> str:
