@@ -5,10 +5,13 @@ import { hookReady } from './harness.mjs';
 export async function dragChip(page, label) {
   const src = await page.locator(`.palette-chip[data-label="${label}"]`).boundingBox();
   const dst = await page.locator('.timeline-track').boundingBox();
+  // The track scrolls inside the timeline once it is longer than the view: drop at the visible end.
+  const view = await page.locator('.timeline').boundingBox();
+  const right = Math.min(dst.x + dst.width, view.x + view.width);
   await page.mouse.move(src.x + src.width / 2, src.y + src.height / 2);
   await page.mouse.down();
   await page.mouse.move(src.x + src.width / 2 + 20, src.y + src.height / 2 + 20, { steps: 3 });
-  await page.mouse.move(dst.x + dst.width - 30, dst.y + dst.height / 2, { steps: 6 });
+  await page.mouse.move(right - 30, dst.y + dst.height / 2, { steps: 6 });
   await page.mouse.up();
 }
 
