@@ -1,0 +1,76 @@
+"""The bundled ONNX models (public/models) generate a plausible spine over a recurrent rollout.
+
+Joint positions (and so every metric of export.evaluate) cannot see a pair of opposite twists about
+the bones' own axes on spine1 and spine2, but the skinned waist pinches. An earlier bundle had
+exactly that in every MACVAE frame (median local angle ~177 deg; real motion: 46 / 16 deg, never
+over 90). This runs the shipped files through export.rollout and checks the local angles.
+"""
+
+import json
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import torch
+
+from export import rollout
+from export.joint_angles import angles
+
+ort = pytest.importorskip("onnxruntime")
+MODELS = Path(__file__).resolve().parents[2] / "public" / "models"
+SPINE1, SPINE2 = 3, 6
+
+
+class OnnxActor:
+    """export.rollout's ACTOR interface over actor.onnx."""
+
+    def __init__(self, path: Path, window: int, latent: int):
+        self.config = SimpleNamespace(window=window, latent=latent)
+        self.session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+
+    def generate(self, action, style, length, z):
+        feeds = {"action": action.numpy(), "style": style.numpy(), "length": length.numpy(), "z": z.numpy()}
+        return torch.from_numpy(self.session.run(["motion"], feeds)[0])  # (B, W, 315)
+
+
+class OnnxMACVAE:
+    """export.rollout's MACVAE interface over macvae.onnx (face-front canonicalization, as trained)."""
+
+    def __init__(self, path: Path, window: int, latent: int, canon: str):
+        self.config = SimpleNamespace(window=window, latent=latent, canon=canon)
+        self.session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+
+    def generate(self, prev, prev_len, trans_len, curr_len, action, style, z_p, z_c):
+        feeds = {"prev": prev.numpy(), "prev_len": prev_len.numpy(), "trans_len": trans_len.numpy(),
+                 "curr_len": curr_len.numpy(), "action": action.numpy(), "style": style.numpy(),
+                 "z_p": z_p.numpy(), "z_c": z_c.numpy()}
+        return torch.from_numpy(self.session.run(["motion"], feeds)[0])  # (B, W, 315)
+
+
+def test_bundled_macvae_spine_is_not_twisted():
+    manifest = json.loads((MODELS / "manifest.json").read_text())
+    by_kind = {m["kind"]: m for m in manifest["models"]}
+    labels, window = manifest["labels"], manifest["window"]
+    cfg = by_kind["macvae"]["config"]
+    actor = OnnxActor(MODELS / by_kind["actor"]["file"], window, by_kind["actor"]["latent"])
+    macvae = OnnxMACVAE(MODELS / by_kind["macvae"]["file"], window, by_kind["macvae"]["latent"], cfg.get("canon", "face_front"))
+    lengths = manifest["default_lengths"]
+    trans_len = np.array([lengths[l]["transition"] for l in labels])
+    action_len = np.array([lengths[l]["action"] for l in labels])
+    # Seen pairs first (gesture -> stand -> gesture), then two sequences of unseen pairs.
+    seqs = [["bow", "stand", "wave-right-hand", "stand"], ["stand", "raise-up-both-hands", "stand", "bye"],
+            ["walk", "kick", "run", "bow"], ["wave-left-hand", "wave-left-hand", "slash", "walk"]]
+    ids = np.array([[labels.index(l) for l in s] for s in seqs])
+    style = manifest["styles"].index("normal")
+    motions = rollout.multiact(actor, macvae, ids, trans_len, action_len, torch.Generator().manual_seed(0), style=style)
+    # MACVAE's frames: everything after each sequence's first (ACTOR) step.
+    gen = np.concatenate([m.frames[m.steps[1].trans_start:] for m in motions])  # (N, 315)
+    a = angles(gen)  # (N, 52) deg
+    for j, name in ((SPINE1, "spine1"), (SPINE2, "spine2")):
+        over = float((a[:, j] > 90).mean())
+        med = float(np.median(a[:, j]))
+        assert over < 0.05 and med < 90, (
+            f"bundled macvae.onnx: {name} turned more than 90 deg in {100 * over:.0f}% of {len(gen)} generated "
+            f"frames (median {med:.1f} deg; real motion ~46 / 16 deg for spine1 / spine2, never over 90): "
+            f"a twisted waist (python -m export.joint_angles)")
