@@ -52,13 +52,18 @@ describe('viewer page', { timeout: 240_000 }, () => {
     assert.match(status.text, /walk\.npz/);
 
     const a = decodePng(await app.screenshot(page, 'dropped-a'));
-    const f0 = await page.evaluate(() => window.__multiact.frame());
-    await page.waitForTimeout(400);
+    // The frame counter sampled every 50 ms for 0.4 s inside the page. Not two reads around a
+    // screenshot: the motion loops every 1.5 s, and under load a read-to-read gap near 1.5 s gives
+    // the same frame twice while playing.
+    const seen = await page.evaluate(async () => {
+      const out = [];
+      for (let i = 0; i < 9; i++) { out.push(window.__multiact.frame()); await new Promise((r) => setTimeout(r, 50)); }
+      return out;
+    });
     const b = decodePng(await app.screenshot(page, 'dropped-b'));
-    const f1 = await page.evaluate(() => window.__multiact.frame());
-    assert.notEqual(f0, f1, 'the frame counter did not move');
+    assert.ok(new Set(seen).size > 1, `the frame counter did not move: ${seen.join(' ')}`);
     const moved = diffPixels(a, b);
-    t.diagnostic(`resampled ${n} frames; frame ${f0} -> ${f1} in 0.4 s; ${moved.changed} pixels changed`);
+    t.diagnostic(`resampled ${n} frames; frames over 0.4 s: ${seen.join(' ')}; ${moved.changed} pixels changed`);
     assert.ok(moved.changed > 500, `only ${moved.changed} pixels changed while playing`);
 
     await dropFile(page, '#stage', Buffer.from('this is not an npz file, just text'), 'garbage.npz');
