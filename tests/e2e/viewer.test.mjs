@@ -11,6 +11,19 @@ import { decodePng, diffPixels, dropFile, frames, ROOT, startApp } from './harne
 
 const FIXTURE = path.join(ROOT, 'tests/fixtures/amass_walk_30fps.npz');
 
+/**
+ * The frame counter sampled every 50 ms for 0.4 s inside the page. Not two reads 0.4 s apart: the
+ * fixture loops every 1.5 s, and under CI load a read-to-read gap near 1.5 s reads the same frame
+ * twice while it plays.
+ */
+function sampleFrames(page) {
+  return page.evaluate(async () => {
+    const out = [];
+    for (let i = 0; i < 9; i++) { out.push(window.__multiact.frame()); await new Promise((r) => setTimeout(r, 50)); }
+    return out;
+  });
+}
+
 describe('viewer page', { timeout: 240_000 }, () => {
   let app;
   before(async () => { app = await startApp(); });
@@ -52,14 +65,7 @@ describe('viewer page', { timeout: 240_000 }, () => {
     assert.match(status.text, /walk\.npz/);
 
     const a = decodePng(await app.screenshot(page, 'dropped-a'));
-    // The frame counter sampled every 50 ms for 0.4 s inside the page. Not two reads around a
-    // screenshot: the motion loops every 1.5 s, and under load a read-to-read gap near 1.5 s gives
-    // the same frame twice while playing.
-    const seen = await page.evaluate(async () => {
-      const out = [];
-      for (let i = 0; i < 9; i++) { out.push(window.__multiact.frame()); await new Promise((r) => setTimeout(r, 50)); }
-      return out;
-    });
+    const seen = await sampleFrames(page);
     const b = decodePng(await app.screenshot(page, 'dropped-b'));
     assert.ok(new Set(seen).size > 1, `the frame counter did not move: ${seen.join(' ')}`);
     const moved = diffPixels(a, b);
@@ -76,12 +82,10 @@ describe('viewer page', { timeout: 240_000 }, () => {
     assert.equal(await page.locator('#status').getAttribute('role'), 'status');
     await app.screenshot(page, 'dropped-garbage');
     assert.equal(await page.evaluate(() => window.__multiact.numFrames()), n, 'the garbage replaced the motion');
-    const g0 = await page.evaluate(() => window.__multiact.frame());
-    await page.waitForTimeout(400);
-    const g1 = await page.evaluate(() => window.__multiact.frame());
+    const later = await sampleFrames(page);
     assert.ok(await page.evaluate(() => window.__multiact.playing()), 'playback stopped after the bad file');
-    assert.notEqual(g0, g1, 'the previous motion stopped playing');
-    t.diagnostic(`after garbage: "${err.text}"; frame ${g0} -> ${g1}`);
+    assert.ok(new Set(later).size > 1, `the previous motion stopped playing: ${later.join(' ')}`);
+    t.diagnostic(`after garbage: "${err.text}"; frames over 0.4 s: ${later.join(' ')}`);
     assert.deepEqual(errors, []);
   });
 
