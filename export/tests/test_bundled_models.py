@@ -8,53 +8,26 @@ over 90). This runs the shipped files through export.rollout and checks the loca
 
 import json
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 import torch
 
 from export import rollout
+from export.eval_variants import OnnxModel, bundle_models
 from export.joint_angles import angles
 
-ort = pytest.importorskip("onnxruntime")
+pytest.importorskip("onnxruntime")  # OnnxModel's sessions
+
 MODELS = Path(__file__).resolve().parents[2] / "public" / "models"
 SPINE1, SPINE2 = 3, 6
 
 
-class OnnxActor:
-    """export.rollout's ACTOR interface over actor.onnx."""
-
-    def __init__(self, path: Path, window: int, latent: int):
-        self.config = SimpleNamespace(window=window, latent=latent)
-        self.session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
-
-    def generate(self, action, style, length, z):
-        feeds = {"action": action.numpy(), "style": style.numpy(), "length": length.numpy(), "z": z.numpy()}
-        return torch.from_numpy(self.session.run(["motion"], feeds)[0])  # (B, W, 315)
-
-
-class OnnxMACVAE:
-    """export.rollout's MACVAE interface over macvae.onnx (face-front canonicalization, as trained)."""
-
-    def __init__(self, path: Path, window: int, latent: int, canon: str):
-        self.config = SimpleNamespace(window=window, latent=latent, canon=canon)
-        self.session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
-
-    def generate(self, prev, prev_len, trans_len, curr_len, action, style, z_p, z_c):
-        feeds = {"prev": prev.numpy(), "prev_len": prev_len.numpy(), "trans_len": trans_len.numpy(),
-                 "curr_len": curr_len.numpy(), "action": action.numpy(), "style": style.numpy(),
-                 "z_p": z_p.numpy(), "z_c": z_c.numpy()}
-        return torch.from_numpy(self.session.run(["motion"], feeds)[0])  # (B, W, 315)
-
-
 def test_bundled_macvae_spine_is_not_twisted():
     manifest = json.loads((MODELS / "manifest.json").read_text())
-    by_kind = {m["kind"]: m for m in manifest["models"]}
-    labels, window = manifest["labels"], manifest["window"]
-    cfg = by_kind["macvae"]["config"]
-    actor = OnnxActor(MODELS / by_kind["actor"]["file"], window, by_kind["actor"]["latent"])
-    macvae = OnnxMACVAE(MODELS / by_kind["macvae"]["file"], window, by_kind["macvae"]["latent"], cfg.get("canon", "face_front"))
+    labels = manifest["labels"]
+    models = bundle_models(MODELS)  # {kind: (onnx path, config from the manifest)}
+    actor, macvae = (OnnxModel(*models[k]) for k in ("actor", "macvae"))
     lengths = manifest["default_lengths"]
     trans_len = np.array([lengths[l]["transition"] for l in labels])
     action_len = np.array([lengths[l]["action"] for l in labels])

@@ -103,10 +103,6 @@ export async function launchBrowser(viewport = { width: 1000, height: 720 }) {
 }
 
 /**
- * Build, serve, launch. `open(query)` loads the page, collects console errors and page errors into
- * `errors`, and waits for `window.__multiact.ready`.
- */
-/**
  * Waits for the page's debug hook (window.__multiact appears once main.ts has run, which boot.ts
  * loads as its own chunk, so after the load event), then for its `what` promise (ready, appReady).
  */
@@ -115,6 +111,10 @@ export async function hookReady(page, what = 'ready') {
   await page.evaluate((k) => window.__multiact[k], what);
 }
 
+/**
+ * Build, serve, launch. `open(query)` loads the page, collects console errors and page errors into
+ * `errors`, and waits for `window.__multiact.ready`.
+ */
 export async function startApp(opts = {}) {
   const server = await startServer();
   let browser;
