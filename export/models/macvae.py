@@ -25,7 +25,7 @@ import torch
 import torch.nn as nn
 
 from . import layers as L
-from .configio import config_from_dict, config_to_dict
+from .config import config_from_dict, config_to_dict
 
 Tensor = torch.Tensor
 

@@ -12,7 +12,7 @@ REPO = Path(__file__).resolve().parents[2]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
-from export import frame, rotations  # noqa: E402
+from export.geometry import frame, rotations  # noqa: E402
 
 
 @pytest.fixture(scope="module")

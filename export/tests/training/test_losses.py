@@ -1,0 +1,115 @@
+"""Losses: exact values on constructed motions, masking, KL closed form, weights."""
+
+import numpy as np
+import pytest
+import torch
+
+from export.geometry import frame as frame_mod
+from export.training import losses
+from export.geometry.skeleton import PARENTS
+
+
+pytestmark = pytest.mark.usefixtures("one_thread")  # conftest.py
+
+
+def tiny_body(n=300, seed=0):
+    rng = np.random.default_rng(seed)
+    rest = rng.normal(size=(52, 3)) * 0.2
+    rest[0] = 0
+    pos = rng.normal(size=(n, 3)) * 0.5
+    idx = rng.integers(0, 52, size=(n, 4))
+    w = rng.random((n, 4))
+    w /= w.sum(1, keepdims=True)
+    return losses.BodyVertices(rest, PARENTS, pos, idx, w, count=64)
+
+
+def rest_motion(b, l):
+    return frame_mod.identity_frames((b, l)).clone()
+
+
+def test_vertex_and_pose_exact_for_translation_offset():
+    body = tiny_body()
+    t = rest_motion(2, 10)
+    p = t.clone()
+    p[..., 312] += 0.3
+    valid = torch.ones(2, 10, dtype=torch.bool)
+    out = losses.motion_losses(p, t, valid, body)
+    assert out["vertex"].item() == pytest.approx(0.1, abs=1e-6)    # 0.3 on one of 3 axes
+    assert out["pose"].item() == pytest.approx(0.3 / 315, abs=1e-7)
+    assert out["accel"].item() == pytest.approx(0.0, abs=1e-10)
+    same = losses.motion_losses(t, t, valid, body)
+    assert same["vertex"].item() == 0 and same["pose"].item() == 0
+
+
+def test_invalid_frames_do_not_count():
+    body = tiny_body()
+    t = rest_motion(1, 10)
+    p = t.clone()
+    p[0, 6:, 312:] += 5.0
+    valid = torch.arange(10)[None] < 6
+    out = losses.motion_losses(p, t, valid, body)
+    assert out["vertex"].item() == 0 and out["pose"].item() == 0 and out["accel"].item() == 0
+    out2 = losses.motion_losses(p, t, torch.arange(10)[None] < 7, body)
+    assert out2["vertex"].item() > 0
+
+
+def test_accel_is_squared_second_difference():
+    body = tiny_body()
+    l, a = 12, 0.02
+    p = rest_motion(1, l)
+    tt = torch.arange(l, dtype=torch.float32)
+    p[0, :, 313] = 0.5 * a * tt ** 2   # every vertex has second difference a along y
+    valid = torch.ones(1, l, dtype=torch.bool)
+    out = losses.motion_losses(p, p.clone(), valid, body)
+    assert out["accel"].item() == pytest.approx(a ** 2, rel=1e-3)
+    lin = rest_motion(1, l)
+    lin[0, :, 313] = 0.1 * tt
+    assert losses.motion_losses(lin, lin, valid, body)["accel"].item() == pytest.approx(0, abs=1e-9)
+    # a jump at the seam with the context is penalised
+    ctx = rest_motion(1, 2)
+    ctx[..., 313] = -1.0
+    assert losses.motion_losses(lin, lin, valid, body, context=ctx)["accel"].item() > 0.01
+
+
+def test_vertices_follow_fk_for_rest_pose():
+    body = tiny_body()
+    f = rest_motion(1, 1)
+    f[..., 312:] = torch.tensor([1.0, 2.0, 3.0])
+    v = body(f)[0, 0]
+    assert torch.allclose(v, body.positions + torch.tensor([1.0, 2.0, 3.0]), atol=1e-5)
+
+
+def test_kl_closed_form():
+    z = torch.zeros(4, 2, 8)
+    assert losses.kl_divergence(z, z, z, z).item() == pytest.approx(0.0)
+    # KL(N(1, 1) || N(0, 1)) = 0.5 per dim; 2 latents x 8 dims
+    assert losses.kl_divergence(z + 1, z, z, z).item() == pytest.approx(8.0)
+    # KL(N(0, e) || N(0, 1)) = 0.5 (e - 1 - 1) per dim
+    assert losses.kl_divergence(z, z + 1, z, z).item() == pytest.approx(16 * 0.5 * (np.e - 2), rel=1e-5)
+
+
+def test_total_uses_weights_and_rejects_unknown_terms():
+    terms = {k: torch.tensor(1.0) for k in ("vertex", "pose", "accel", "kl")}
+    assert losses.total(terms).item() == pytest.approx(3.0 + 1e-5)
+    w = losses.LossWeights(vertex=2.0, pose=0.0, accel=0.0, kl=0.0)
+    assert losses.total(terms, w).item() == pytest.approx(2.0)
+    with pytest.raises(ValueError, match="losses.total"):
+        losses.total({"jerk": torch.tensor(1.0)})
+
+
+def test_vertex_subset_spreads_and_validates():
+    rng = np.random.default_rng(1)
+    v = rng.normal(size=(1000, 3))
+    ids = losses.vertex_subset(v, 50)
+    assert len(set(ids.tolist())) == 50 and np.array_equal(ids, losses.vertex_subset(v, 50))
+    with pytest.raises(ValueError, match="losses.vertex_subset"):
+        losses.vertex_subset(v, 0)
+
+
+def test_bad_shapes():
+    body = tiny_body()
+    t = rest_motion(1, 5)
+    with pytest.raises(ValueError, match="losses.motion_losses"):
+        losses.motion_losses(t, t[:, :4], torch.ones(1, 5, dtype=torch.bool), body)
+    with pytest.raises(ValueError, match="losses.motion_losses: valid"):
+        losses.motion_losses(t, t, torch.ones(1, 5), body)

@@ -1,0 +1,412 @@
+"""Train MACVAE or ACTOR on the corpus (CPU), with a wall-clock budget and resumable checkpoints.
+
+    nice python -m export.train --kind macvae --name macvae --minutes 11
+    nice python -m export.train --kind macvae --name macvae_zero_canon --canon zero --minutes 11
+    nice python -m export.train --kind actor --name actor --minutes 11
+    python -m export.train ... --resume          # continue runs/<name>/ckpt.pt up to --minutes total
+--minutes is CPU time of the (single-threaded) process, so runs sharing a busy machine get equal compute.
+
+Data: train split only (mirrored copies included); validation = up to --val-windows examples of the val
+split (mirrored copies included: 58 windows only), reconstructed with the posterior mean (eps = 0).
+MACVAE windows are canonicalized whole with anchor = last frame of S_p (face-front or zero, as the
+config's canon); ACTOR segments with anchor = their first frame (face-front), height kept.
+Writes runs/<name>/: ckpt.pt (config inside), log.txt (progress), curve.jsonl (val loss vs time).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from ..geometry import canonicalize as canon_mod
+from . import losses
+from ..models import ActorConfig, MACVAEConfig, build_model, config_from_dict, read_checkpoint, save_checkpoint
+
+Tensor = torch.Tensor
+
+PRESETS = {  # name -> (d_model, n_heads, enc_layers, dec_layers, ff)
+    "small": (128, 4, 2, 2, 512),
+    "medium": (256, 4, 4, 4, 1024),
+    "official": (512, 4, 8, 8, 2048),
+}
+
+
+@dataclass
+class Data:
+    """Canonical training examples. MACVAE: frames (N, W, 315) windows [S_p, T, S_c, 0...];
+    ACTOR: frames (N, W, 315) single-action segments, trans_len = prev_len = prev_action = 0."""
+    frames: Tensor
+    prev_len: Tensor
+    trans_len: Tensor
+    curr_len: Tensor
+    prev_action: Tensor
+    action: Tensor
+    style: Tensor
+
+    def __len__(self) -> int:
+        return self.frames.shape[0]
+
+    def take(self, idx: Tensor) -> "Data":
+        return Data(*(getattr(self, k)[idx] for k in self.__dataclass_fields__))
+
+
+def _zero_tail(frames: Tensor, length: Tensor) -> Tensor:
+    t = torch.arange(frames.shape[1])[None, :, None]
+    return frames * (t < length[:, None, None]).to(frames.dtype)
+
+
+def canonical_windows(frames: Tensor, prev_len: Tensor, total_len: Tensor, canon: str) -> Tensor:
+    """World windows (N, W, 315) -> canonical about frame prev_len-1; frames from total_len on = 0."""
+    fn = {"face_front": canon_mod.face_front, "zero": canon_mod.zero}.get(canon)
+    if fn is None:
+        raise ValueError(f"train.canonical_windows: canon must be 'face_front' or 'zero', got {canon!r}")
+    return _zero_tail(fn(frames, prev_len - 1).frames.float(), total_len)
+
+
+def canonical_segments(frames: Tensor, length: Tensor) -> Tensor:
+    """ACTOR's canonical start: face-front about frame 0, then its height added back."""
+    c = canon_mod.face_front(frames, torch.zeros(frames.shape[0], dtype=torch.long))
+    out = c.frames.clone()
+    out[..., 314] += c.origin[:, None, 2]
+    return _zero_tail(out.float(), length)
+
+
+def synthetic(kind: str, n: int, n_labels: int, seed: int = 0, window: int = 120) -> Data:
+    """Smooth synthetic motions (label-specific joint oscillations and root drift), world frames
+    already canonical; for tests and for developing without the corpus."""
+    from ..geometry.frame import pack
+    from ..geometry.rotations import axis_angle_to_matrix
+    g = torch.Generator().manual_seed(seed)
+    t = torch.arange(window, dtype=torch.float32)
+
+    def segment(label: Tensor, phase: Tensor) -> Tensor:  # (n,) -> (n, W, 52, 3) axis-angle, (n, W, 3)
+        freq = 0.05 + 0.04 * label.float()
+        amp = 0.3 + 0.1 * (label.float() % 3)
+        joint = torch.arange(52, dtype=torch.float32)
+        ang = amp[:, None, None] * torch.sin(freq[:, None, None] * t[None, :, None] + phase[:, None, None]
+                                             + 0.3 * joint[None, None, :])
+        aa = torch.zeros(label.shape[0], window, 52, 3)
+        aa[..., 0] = ang
+        aa[:, :, 0, 0] = math.pi / 2  # upright, facing -Y
+        trans = torch.zeros(label.shape[0], window, 3)
+        trans[..., 1] = -0.02 * (label.float() % 2)[:, None] * t
+        trans[..., 2] = 0.9
+        return aa, trans
+
+    a = torch.randint(0, n_labels, (n,), generator=g)
+    phase = torch.rand(n, generator=g) * 6.28
+    aa, tr = segment(a, phase)
+    frames = pack(axis_angle_to_matrix(aa), tr)  # (n, W, 315)
+    if kind == "actor":
+        length = torch.randint(20, window + 1, (n,), generator=g)
+        zeros = torch.zeros(n, dtype=torch.long)
+        return Data(canonical_segments(frames, length), zeros, zeros, length, zeros, a, zeros)
+    pa = (a + 1 + torch.randint(0, n_labels - 1, (n,), generator=g)) % n_labels
+    lp = torch.randint(10, 50, (n,), generator=g)
+    lt = torch.randint(2, 6, (n,), generator=g)
+    lc = torch.randint(20, 60, (n,), generator=g)
+    aa_p, _ = segment(pa, phase)
+    f_idx = t[None, :, None, None]
+    w_blend = ((f_idx - lp[:, None, None, None]) / lt[:, None, None, None].float()).clamp(0, 1)
+    mixed = pack(axis_angle_to_matrix(aa_p * (1 - w_blend) + aa * w_blend), tr)
+    total = lp + lt + lc
+    return Data(canonical_windows(mixed, lp, total, "face_front"), lp, lt, lc, pa, a,
+                torch.zeros(n, dtype=torch.long))
+
+
+ACTOR_MIN_LEN = 20  # frames: shorter single-action segments are not used for ACTOR
+
+
+def _stack(motions: list[np.ndarray], window: int) -> Tensor:
+    out = np.zeros((len(motions), window, 315), dtype=np.float32)
+    for i, m in enumerate(motions):
+        out[i, :len(m)] = m
+    return torch.from_numpy(out)
+
+
+def corpus_data(corpus, kind: str, split: str, canon: str = "face_front", mirrored: bool | None = None,
+                window: int = 120) -> Data:
+    """Canonical examples of one split of an export.corpus_data Corpus (docs/corpus_format.md).
+
+    macvae: every [S_p, T, S_c] window. actor: every single-action segment of >= ACTOR_MIN_LEN frames,
+    cropped to the window at its centre, plus start and end crops of segments longer than 1.5 windows."""
+    if kind == "macvae":
+        ws = [corpus.window(i) for i in corpus.window_indices(split, mirrored)]
+        if not ws:
+            raise ValueError(f"train.corpus_data: no {split} windows (mirrored={mirrored})")
+        lp, lt, lc = (torch.tensor([getattr(w, k) for w in ws]) for k in ("len_p", "len_t", "len_c"))
+        frames = canonical_windows(_stack([w.motion for w in ws], window), lp, lp + lt + lc, canon)
+        return Data(frames, lp, lt, lc, torch.tensor([w.label_p for w in ws]),
+                    torch.tensor([w.label_c for w in ws]), torch.tensor([w.style for w in ws]))
+    if kind != "actor":
+        raise ValueError(f"train.corpus_data: kind must be 'macvae' or 'actor', got {kind!r}")
+    samples = []
+    for i in corpus.segment_indices(split, mirrored, min_len=ACTOR_MIN_LEN):
+        crops = ["center"] + (["start", "end"] if corpus.segments[i]["length"] > 1.5 * window else [])
+        samples += [corpus.segment(i, window, crop) for crop in crops]
+    if not samples:
+        raise ValueError(f"train.corpus_data: no {split} segments (mirrored={mirrored})")
+    length = torch.tensor([len(s.motion) for s in samples])
+    zeros = torch.zeros(len(samples), dtype=torch.long)
+    return Data(canonical_segments(_stack([s.motion for s in samples], window), length), zeros, zeros, length,
+                zeros, torch.tensor([s.label for s in samples]), torch.tensor([s.style for s in samples]))
+
+
+# ------------------------------------------------------------------------------------------------
+def step_losses(model, batch: Data, body: losses.BodyVertices, eps_zero: bool = False) -> dict[str, Tensor]:
+    """Forward + the named loss terms for one batch."""
+    kind = model.config.kind
+    if kind == "macvae":
+        mu_shape = (batch.frames.shape[0], 1 if model.config.shared_latent else 2, model.config.latent)
+        eps = torch.zeros(mu_shape) if eps_zero else None
+        out = model(batch.frames, batch.prev_len, batch.trans_len, batch.curr_len, batch.prev_action,
+                    batch.action, batch.style, eps=eps)
+        w = batch.frames.shape[1]
+        n = batch.trans_len + batch.curr_len
+        f = torch.arange(w)[None, :]
+        src = (f + batch.prev_len[:, None]).clamp(max=w - 1)  # output frame f <- window frame l_p + f
+        target = torch.gather(batch.frames, 1, src[..., None].expand(-1, -1, batch.frames.shape[2]))
+        valid = f < n[:, None]
+        ctx_idx = (batch.prev_len[:, None] - 2 + torch.arange(2)[None, :]).clamp(min=0)  # last 2 S_p frames
+        context = torch.gather(batch.frames, 1, ctx_idx[..., None].expand(-1, -1, batch.frames.shape[2]))
+        target = target * valid[..., None].to(target.dtype)
+    else:
+        eps = torch.zeros(batch.frames.shape[0], model.config.latent) if eps_zero else None
+        out = model(batch.frames, batch.curr_len, batch.action, batch.style, eps=eps)
+        target, context = batch.frames, None
+        valid = torch.arange(batch.frames.shape[1])[None, :] < batch.curr_len[:, None]
+    terms = losses.motion_losses(out["motion"], target, valid, body, context=context)
+    terms["kl"] = losses.kl_divergence(out["post_mu"], out["post_logvar"], out["prior_mu"], out["prior_logvar"])
+    return terms
+
+
+@torch.no_grad()
+def validate(model, val: Data, body, batch_size: int) -> dict[str, float]:
+    model.eval()
+    sums: dict[str, float] = {}
+    for i in range(0, len(val), batch_size):
+        b = val.take(torch.arange(i, min(i + batch_size, len(val))))
+        terms = step_losses(model, b, body, eps_zero=True)
+        terms["total"] = losses.total(terms)
+        for k, v in terms.items():
+            sums[k] = sums.get(k, 0.0) + float(v) * len(b)
+    model.train()
+    return {k: v / max(len(val), 1) for k, v in sums.items()}
+
+
+def _log(run_dir: str, record: dict, name: str = "log.txt") -> None:
+    line = json.dumps(record)
+    with open(os.path.join(run_dir, name), "a") as f:
+        f.write(line + "\n")
+    print(line, flush=True)
+
+
+def mean_target_frame(data: Data) -> Tensor:
+    """The mean of the frames a model must produce (MACVAE: [T, S_c] of each window; ACTOR: the
+    segment), (315,)."""
+    w = data.frames.shape[1]
+    t = torch.arange(w)[None, :]  # (1, W)
+    start = data.prev_len[:, None]
+    valid = (t >= start) & (t < start + data.trans_len[:, None] + data.curr_len[:, None])  # (N, W)
+    return data.frames[valid].mean(0)
+
+
+def init_output_bias(model, mean_frame: Tensor) -> None:
+    """Starts the output layer's bias at the mean target frame. From a near-zero start, the 6D rows
+    of a joint can settle on the wrong side of zero: MACVAE runs that began so twisted spine1 and spine2
+    ~177 deg in opposite senses (export/joint_angles.py), a minimum the losses do not leave."""
+    layer = model.dec_out.conv if model.config.kind == "macvae" else model.out
+    with torch.no_grad():
+        layer.bias.copy_(mean_frame.to(layer.bias.dtype))
+
+
+def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVertices, run_dir: str,
+          minutes: float, batch_size: int = 32, lr: float = 1e-4, seed: int = 0, resume: bool = False,
+          log_every_s: float = 20.0, val_every_s: float = 60.0, ckpt_every_s: float = 60.0,
+          max_steps: int | None = None, extra_info: dict | None = None, mean_init: bool = True) -> dict:
+    """The training loop. The budget is CPU time of this process (time.process_time, one thread),
+    summed over all resumes: on a shared machine wall-clock would hand runs unequal compute.
+    Validation time is not counted. Logs give both CPU seconds (elapsed_s) and wall seconds."""
+    os.makedirs(run_dir, exist_ok=True)
+    ckpt = os.path.join(run_dir, "ckpt.pt")
+    torch.manual_seed(seed)
+    step, elapsed = 0, 0.0
+    gen = torch.Generator().manual_seed(seed)
+    if resume:
+        state = read_checkpoint(ckpt)
+        model_config = config_from_dict(state["config"])
+        model = build_model(model_config)
+        model.load_state_dict(state["model"])
+        opt = torch.optim.AdamW(model.parameters(), lr=lr)
+        opt.load_state_dict(state["optimizer"])
+        step, elapsed = int(state["step"]), float(state["elapsed_s"])
+        torch.set_rng_state(state["rng"])
+        gen.set_state(state["gen"])
+        _log(run_dir, {"event": "resume", "step": step, "elapsed_s": round(elapsed, 1)})
+    else:
+        for name in ("log.txt", "curve.jsonl"):
+            if os.path.exists(os.path.join(run_dir, name)):
+                os.remove(os.path.join(run_dir, name))
+        model = build_model(model_config)
+        if mean_init:
+            init_output_bias(model, mean_target_frame(train_data))
+        opt = torch.optim.AdamW(model.parameters(), lr=lr)
+        n_params = sum(p.numel() for p in model.parameters())
+        _log(run_dir, {"event": "start", "config": model_config.to_dict(), "params": n_params,
+                       "train": len(train_data), "val": len(val_data), "batch_size": batch_size, "lr": lr,
+                       "seed": seed, "minutes": minutes, "weights": losses.WEIGHTS.to_dict(),
+                       "output_bias": "mean target frame" if mean_init else "default",
+                       **(extra_info or {})})
+    model.train()
+
+    labels = list(model.config.labels)
+    pair_counts: dict[str, int] = {}
+    if model.config.kind == "macvae":  # what the bundle's pairs_seen must describe
+        for a, b in zip(train_data.prev_action.tolist(), train_data.action.tolist()):
+            key = f"{labels[a]}|{labels[b]}"
+            pair_counts[key] = pair_counts.get(key, 0) + 1
+    data_info = {"train_examples": len(train_data), "val_examples": len(val_data), "pairs": pair_counts,
+                 **(extra_info or {})}
+
+    def save():
+        save_checkpoint(ckpt, model, {"optimizer": opt.state_dict(), "step": step, "elapsed_s": elapsed,
+                                      "rng": torch.get_rng_state(), "gen": gen.get_state(),
+                                      "lr": lr, "batch_size": batch_size, "seed": seed, "data": data_info})
+
+    budget = minutes * 60.0
+    t0, base, wall0 = time.process_time(), elapsed, time.time()
+    last_log = last_val = last_ckpt = elapsed
+    log_steps, log_t, acc = 0, elapsed, {}
+    order, pos = torch.randperm(len(train_data), generator=gen), 0
+    if not resume:
+        v = validate(model, val_data, body, 64)
+        _log(run_dir, {"elapsed_s": 0.0, "step": 0, **{f"val_{k}": round(x, 6) for k, x in v.items()}}, "curve.jsonl")
+    while elapsed < budget and (max_steps is None or step < max_steps):
+        if pos + batch_size > len(order):
+            order, pos = torch.randperm(len(train_data), generator=gen), 0
+        batch = train_data.take(order[pos:pos + batch_size])
+        pos += batch_size
+        terms = step_losses(model, batch, body)
+        loss = losses.total(terms)
+        if not torch.isfinite(loss):
+            raise FloatingPointError(f"train: loss is {loss.item()} at step {step}: {({k: float(v) for k, v in terms.items()})}")
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+        opt.step()
+        step += 1
+        log_steps += 1
+        for k, v in terms.items():
+            acc[k] = acc.get(k, 0.0) + v.item()
+        acc["total"] = acc.get("total", 0.0) + loss.item()
+        elapsed = base + time.process_time() - t0
+        if elapsed - last_log >= log_every_s:
+            _log(run_dir, {"step": step, "elapsed_s": round(elapsed, 1), "wall_s": round(time.time() - wall0, 1),
+                           "steps_per_cpu_s": round(log_steps / max(elapsed - log_t, 1e-9), 3),
+                           **{k: round(v / log_steps, 6) for k, v in acc.items()}})
+            last_log, log_steps, log_t, acc = elapsed, 0, elapsed, {}
+        if elapsed - last_val >= val_every_s:
+            t_val = time.process_time()
+            v = validate(model, val_data, body, 64)
+            base -= time.process_time() - t_val  # validation time does not count against the budget
+            _log(run_dir, {"elapsed_s": round(elapsed, 1), "wall_s": round(time.time() - wall0, 1), "step": step,
+                           **{f"val_{k}": round(x, 6) for k, x in v.items()}}, "curve.jsonl")
+            last_val = elapsed
+        if elapsed - last_ckpt >= ckpt_every_s:
+            save()
+            last_ckpt = elapsed
+    v = validate(model, val_data, body, 64)
+    _log(run_dir, {"elapsed_s": round(elapsed, 1), "step": step, **{f"val_{k}": round(x, 6) for k, x in v.items()}},
+         "curve.jsonl")
+    save()
+    _log(run_dir, {"event": "done", "step": step, "elapsed_s": round(elapsed, 1),
+                   "wall_s_this_session": round(time.time() - wall0, 1),
+                   **{f"val_{k}": round(x, 6) for k, x in v.items()}})
+    return {"step": step, "elapsed_s": elapsed, "val": v}
+
+
+def make_config(args, labels: list[str], styles: list[str]):
+    d, h, le, ld, ff = PRESETS[args.preset]
+    d = args.d_model or d
+    le = args.layers or le
+    ld = args.layers or ld
+    ff = args.ff or ff
+    common = dict(labels=labels, styles=styles, use_style=args.use_style, d_model=d, n_heads=h,
+                  enc_layers=le, dec_layers=ld, ff=ff, dropout=args.dropout)
+    if args.kind == "actor":
+        return ActorConfig(**common)
+    pf = args.prevnet_frames
+    return MACVAEConfig(**common, canon=args.canon, shared_latent=args.shared_latent,
+                        prevnet_frames=pf if pf == "all" else int(pf))
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m export.train", description=__doc__.split("\n")[0])
+    ap.add_argument("--kind", choices=["macvae", "actor"], required=True)
+    ap.add_argument("--name", required=True, help="run folder runs/<name>")
+    ap.add_argument("--runs", default="runs")
+    ap.add_argument("--minutes", type=float, required=True,
+                    help="training budget in CPU minutes of this process (all resumes; validation excluded)")
+    ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--no-mean-init", action="store_true",
+                    help="leave the output bias at PyTorch's default (runs before 2026-12-13 17:00 UTC)")
+    ap.add_argument("--preset", choices=sorted(PRESETS), default="small")
+    ap.add_argument("--d-model", type=int)
+    ap.add_argument("--layers", type=int, help="encoder and decoder layers")
+    ap.add_argument("--ff", type=int)
+    ap.add_argument("--dropout", type=float, default=0.0,
+                    help="official 0.1; 0 by default here: short CPU budgets, and CPU dropout costs ~15%% of a step")
+    ap.add_argument("--use-style", action="store_true")
+    ap.add_argument("--canon", choices=["face_front", "zero"], default="face_front")
+    ap.add_argument("--prevnet-frames", default="4", help="4 or 'all'")
+    ap.add_argument("--shared-latent", action="store_true")
+    ap.add_argument("--batch-size", type=int, default=16)
+    ap.add_argument("--lr", type=float, default=1e-4)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--vertices", type=int, default=128, help="body vertices in the vertex losses")
+    ap.add_argument("--val-windows", type=int, default=256)
+    ap.add_argument("--val-every", type=float, default=60.0, help="seconds")
+    ap.add_argument("--corpus", default="export/.cache/corpus")
+    ap.add_argument("--body", default="public/models/body.bin")
+    ap.add_argument("--synthetic", type=int, default=0, help="train on N synthetic examples instead")
+    args = ap.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    from ..body.asset import load_body
+    body = losses.BodyVertices.from_body(load_body(args.body), args.vertices)
+    if args.synthetic:
+        labels, styles = [f"synthetic{i}" for i in range(4)], ["none"]
+        tr = synthetic(args.kind, args.synthetic, len(labels), seed=1)
+        va = synthetic(args.kind, min(args.val_windows, 64), len(labels), seed=2)
+        source = f"synthetic ({args.synthetic})"
+    else:
+        from ..data.corpus_data import load_corpus
+        corpus = load_corpus(args.corpus)
+        labels, styles = list(corpus.labels), list(corpus.styles)
+        canon = "face_front" if args.kind == "actor" else args.canon
+        if args.resume:  # the run's own canonicalization, whatever this command line says
+            saved = read_checkpoint(os.path.join(args.runs, args.name, "ckpt.pt"))["config"]
+            if saved.get("kind") != args.kind:
+                raise SystemExit(f"train: run {args.name!r} holds a {saved.get('kind')} checkpoint, not {args.kind}")
+            canon = saved.get("canon", canon)
+        tr = corpus_data(corpus, args.kind, "train", canon, mirrored=None)
+        va = corpus_data(corpus, args.kind, "val", canon, mirrored=None)
+        if len(va) > args.val_windows:
+            va = va.take(torch.randperm(len(va), generator=torch.Generator().manual_seed(0))[:args.val_windows])
+        source = args.corpus
+    run_dir = os.path.join(args.runs, args.name)
+    cfg = make_config(args, labels, styles)
+    train(cfg, tr, va, body, run_dir, args.minutes, args.batch_size, args.lr, args.seed, args.resume,
+          val_every_s=args.val_every, extra_info={"data": source, "vertices": args.vertices,
+                                                   "threads": args.threads}, mean_init=not args.no_mean_init)
+
+
+if __name__ == "__main__":
+    main()
