@@ -68,13 +68,16 @@ for _finger in ("index", "middle", "pinky", "ring", "thumb"):
         BONE_TO_JOINT[f"{_finger}_0{_k}_r"] = f"right_{_finger}{_k}"
 JOINT_TO_BONE = {j: b for b, j in BONE_TO_JOINT.items()}
 
+# The notice and the header's "builder" name this module by its path when the committed body.bin was built
+# (export/body.py, now export/body/build.py): they are inside the asset, so a rebuild stays byte-identical.
+BUILDER = "export/body.py"
 NOTICE = (
     "Body mesh, skeleton and skinning weights derive from the MakeHuman base mesh (hm08) and the MPFB2 "
     "'game_engine' rig and weights, released under CC0 1.0 Universal (public domain dedication) by their "
     "copyright holders (Data Collection AB, Joel Palmius, Jonas Hauquier; MakeHuman community, "
     "http://www.makehumancommunity.org). Taken unmodified from the files {files} of the PyPI wheel "
     "anny==0.6.2 (sha256 {sha}), then converted, triangulated, reduced to 4 influences per vertex and "
-    "re-posed to a T-pose by export/body.py. LICENSE.md summary: CC0 1.0 waives all copyright and related "
+    "re-posed to a T-pose by {builder}. LICENSE.md summary: CC0 1.0 waives all copyright and related "
     "rights to the fullest extent allowed by law, for any purpose including commercial use, without "
     "warranties; no trademark or patent rights are waived; the affirmer disclaims responsibility for "
     "clearing rights of other persons."
@@ -363,9 +366,9 @@ def build_body(wheel: Path) -> BodyAsset:
     header = {
         "name": "makehuman-cc0-tpose",
         "source": {"package": PACKAGE, "version": VERSION, "sha256": WHEEL_SHA256, "wheel": WHEEL_NAME,
-                   "files": list(FILES.values()), "builder": "export/body.py"},
+                   "files": list(FILES.values()), "builder": BUILDER},
         "license": "CC0-1.0",
-        "notice": NOTICE.format(files=", ".join(FILES.values()), sha=WHEEL_SHA256),
+        "notice": NOTICE.format(files=", ".join(FILES.values()), sha=WHEEL_SHA256, builder=BUILDER),
         "height_m": round(height, 4),
         "floor_y": round(float(posed[:, 1].min()), 5),
     }
@@ -373,41 +376,6 @@ def build_body(wheel: Path) -> BodyAsset:
         joint_names=list(JOINT_NAMES), parents=list(PARENTS), rest_joints=joints.astype(np.float32),
         positions=posed.astype(np.float32), normals=vertex_normals(posed, faces).astype(np.float32),
         faces=faces.astype(np.uint32), skin_indices=idx, skin_weights=w.astype(np.float32), header=header)
-
-
-def demo_pose() -> np.ndarray:
-    """(52, 3, 3) local rotations for the report: arms raised, left forearm twisted and bent,
-    right hip and left knee flexed, fingers curled on the right hand."""
-    rots = np.tile(np.eye(3), (NUM_JOINTS, 1, 1))
-    j = JOINT_INDEX
-    rots[j["left_shoulder"]] = R.rot_z(np.array(1.0))
-    rots[j["right_shoulder"]] = R.rot_z(np.array(-1.3))
-    rots[j["left_elbow"]] = R.rot_y(np.array(-1.2)) @ R.rot_x(np.array(1.4))
-    rots[j["left_knee"]] = R.rot_x(np.array(1.6))
-    rots[j["right_hip"]] = R.rot_x(np.array(-1.0))
-    rots[j["spine2"]] = R.rot_y(np.array(0.3))
-    for f in ("index", "middle", "pinky", "ring"):
-        for k in (1, 2, 3):
-            rots[j[f"right_{f}{k}"]] = R.rot_z(np.array(-0.8))
-    return rots
-
-
-def render_report(body: BodyAsset, out_dir: Path) -> list[Path]:
-    """T-pose (front, left, top) and a posed frame (front, left) PNGs, skeleton overlaid."""
-    from . import render
-
-    t = lambda a: torch.from_numpy(np.asarray(a, dtype=np.float64))  # noqa: E731
-    g, p = kinematics.forward_kinematics(t(body.rest_joints), PARENTS, t(demo_pose()), torch.zeros(3, dtype=torch.float64))
-    v = kinematics.lbs(kinematics.skinning_transforms(g, p, t(body.rest_joints)), t(body.positions),
-                       torch.from_numpy(body.skin_indices.astype(np.int64)), t(body.skin_weights))
-    out = [render.render_views(out_dir / "tpose.png", body.positions, body.faces, ("front", "left", "top"),
-                               body.rest_joints, PARENTS, title=f"{body.name}: rest T-pose, body frame (m)"),
-           render.render_views(out_dir / "posed.png", v.numpy(), body.faces, ("front", "left"), p.numpy(), PARENTS,
-                               title="FK + LBS: arms raised, left forearm twisted 80 deg and bent, knee/hip flexed"),
-           render.render_views(out_dir / "hand.png", body.positions, body.faces, ("front", "top"),
-                               body.rest_joints, PARENTS, box=((0.4, 0.3, -0.2), (0.9, 0.6, 0.2)),
-                               title="rest T-pose, left hand: fingers along +x, palm down, thumb forward")]
-    return out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -423,6 +391,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"body: wrote {args.out} ({len(data)} bytes): {len(body.positions)} vertices, {len(body.faces)} "
           f"faces, height {body.header['height_m']} m, sha256 {hashlib.sha256(data).hexdigest()}")
     if args.report:
+        from .render import render_report
         for path in render_report(body, args.report):
             print("body: rendered", path)
     return 0

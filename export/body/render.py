@@ -4,6 +4,8 @@ Painter's algorithm over triangles: fast enough for ~30k triangles, no OpenGL ne
 Views are named by where the camera sits, in the coordinates given (body frame: Y up, faces +Z):
     "front" camera on +Z looking at the face, "back" on -Z, "left" on +X (the body's left),
     "right" on -X, "top" on +Y. For world (Z-up) data pass up="z".
+render_report draws the body report of `python -m export body --report DIR` (rest T-pose, a posed frame
+through FK + LBS, the left hand).
 """
 
 from __future__ import annotations
@@ -16,7 +18,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import torch  # noqa: E402
 from matplotlib.collections import LineCollection, PolyCollection  # noqa: E402
+
+from ..geometry import kinematics, rotations as R  # noqa: E402
+from ..geometry.skeleton import JOINT_INDEX, NUM_JOINTS, PARENTS  # noqa: E402
+from .asset import BodyAsset  # noqa: E402
 
 # camera (right, up, toward-camera) axes in body frame coordinates
 _VIEWS = {
@@ -118,3 +125,36 @@ def render_views(path: str | Path, verts: np.ndarray, faces: np.ndarray, views: 
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
+
+
+def demo_pose() -> np.ndarray:
+    """(52, 3, 3) local rotations for the report: arms raised, left forearm twisted and bent,
+    right hip and left knee flexed, fingers curled on the right hand."""
+    rots = np.tile(np.eye(3), (NUM_JOINTS, 1, 1))
+    j = JOINT_INDEX
+    rots[j["left_shoulder"]] = R.rot_z(np.array(1.0))
+    rots[j["right_shoulder"]] = R.rot_z(np.array(-1.3))
+    rots[j["left_elbow"]] = R.rot_y(np.array(-1.2)) @ R.rot_x(np.array(1.4))
+    rots[j["left_knee"]] = R.rot_x(np.array(1.6))
+    rots[j["right_hip"]] = R.rot_x(np.array(-1.0))
+    rots[j["spine2"]] = R.rot_y(np.array(0.3))
+    for f in ("index", "middle", "pinky", "ring"):
+        for k in (1, 2, 3):
+            rots[j[f"right_{f}{k}"]] = R.rot_z(np.array(-0.8))
+    return rots
+
+
+def render_report(body: BodyAsset, out_dir: Path) -> list[Path]:
+    """T-pose (front, left, top) and a posed frame (front, left) PNGs, skeleton overlaid."""
+    t = lambda a: torch.from_numpy(np.asarray(a, dtype=np.float64))  # noqa: E731
+    g, p = kinematics.forward_kinematics(t(body.rest_joints), PARENTS, t(demo_pose()), torch.zeros(3, dtype=torch.float64))
+    v = kinematics.lbs(kinematics.skinning_transforms(g, p, t(body.rest_joints)), t(body.positions),
+                       torch.from_numpy(body.skin_indices.astype(np.int64)), t(body.skin_weights))
+    out = [render_views(out_dir / "tpose.png", body.positions, body.faces, ("front", "left", "top"),
+                        body.rest_joints, PARENTS, title=f"{body.name}: rest T-pose, body frame (m)"),
+           render_views(out_dir / "posed.png", v.numpy(), body.faces, ("front", "left"), p.numpy(), PARENTS,
+                        title="FK + LBS: arms raised, left forearm twisted 80 deg and bent, knee/hip flexed"),
+           render_views(out_dir / "hand.png", body.positions, body.faces, ("front", "top"),
+                        body.rest_joints, PARENTS, box=((0.4, 0.3, -0.2), (0.9, 0.6, 0.2)),
+                        title="rest T-pose, left hand: fingers along +x, palm down, thumb forward")]
+    return out

@@ -28,6 +28,7 @@ import numpy as np
 from .. import paths
 from ..geometry import frame as frame_mod
 from . import junctions, phases, retarget as rt, windows as win
+from .retarget_metrics import retarget_metrics
 from .archive import ARCHIVES, Clip, read_archive
 from .bvh import forward_kinematics, local_transforms
 from .mirror import mirror_label, mirror_rotations
@@ -45,7 +46,7 @@ def _log(msg: str) -> None:
     print(f"[corpus {time.strftime('%H:%M:%S')}] {msg}", flush=True)
 
 
-def _source_motion(clips: list[Clip]):
+def source_motion(clips: list[Clip]):
     """Concatenate clips' local channels at 30 fps, resample to 20 fps, FK -> SourceMotion and
     the 20 fps frame ranges of each clip."""
     trans, rots, bounds = [], [], [0]
@@ -75,7 +76,7 @@ def _f64(bvh):
 def calibrate(clips: list[Clip]) -> tuple[rt.Calibration, dict]:
     terms, srcs = [], []
     for c in clips:
-        src, _ = _source_motion([c])
+        src, _ = source_motion([c])
         terms.append(rt.calibration_terms(src))
         srcs.append(src)
     cal = rt.finish_calibration(terms)
@@ -91,7 +92,7 @@ def calibrate(clips: list[Clip]) -> tuple[rt.Calibration, dict]:
 
 def bone_lengths(clip: Clip, rest: np.ndarray) -> dict:
     """Source bone lengths (median over the clip, scaled by leg length, m) beside our body's."""
-    src, _ = _source_motion([clip])
+    src, _ = source_motion([clip])
     scale = rt.leg_length(rest) / (0.01 * rt.source_leg_length(src))
     j = rt.JOINT_INDEX
     pairs = {f"{b} -> {child}": (child, b, a, c) for b, (child, (a, c)) in rt.PRIMARY.items()}
@@ -267,11 +268,11 @@ def _init_worker(rest: np.ndarray, cal, sole_y: float) -> None:
 def _retarget_block(block: list[Clip]) -> dict:
     """One block of joined clips -> its 20 fps frames (real and mirrored), per-clip metrics, segments."""
     rest, cal, sole_y = _WORKER["rest"], _WORKER["cal"], _WORKER["sole_y"]
-    src, ranges = _source_motion(block)
+    src, ranges = source_motion(block)
     res = rt.retarget(src, rest, cal, sole_y, FPS)
     metrics = {}
     for c, (a, b) in zip(block, ranges):
-        m = rt.retarget_metrics(_slice(res, a, b), rest, sole_y, FPS)
+        m = retarget_metrics(_slice(res, a, b), rest, sole_y, FPS)
         m["frames"] = b - a
         metrics[c.name] = m
     segs = phases.sequence_segments(res.positions[:, :22], FPS, block[0].content)

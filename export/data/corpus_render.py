@@ -104,7 +104,7 @@ def render_clip(title: str, frames: np.ndarray, source: np.ndarray, body, out: P
 def main(argv: list[str] | None = None) -> int:
     from .archive import ARCHIVES, read_archive
     from ..body.asset import load_body
-    from .corpus import DEFAULT_BODY, DEFAULT_DATA, FPS, _source_motion, calibrate
+    from .corpus import DEFAULT_BODY, DEFAULT_DATA, FPS, calibrate, source_motion
     from ..geometry import frame as frame_mod
     from . import retarget as rt
 
@@ -128,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     for name in args.clips:
         if name not in pool:
             raise SystemExit(f"corpus_render: no clip named {name!r}")
-        src, _ = _source_motion([pool[name]])
+        src, _ = source_motion([pool[name]])
         res = rt.retarget(src, rest, cal, sole_y, FPS)
         frames = frame_mod.pack(res.rotations, res.trans).numpy()
         f = frames.shape[0]

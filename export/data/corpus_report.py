@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..paths import CORPUS, REPORTS
+
 FPS = 20.0
 GAP_BINS = [0, 0.25, 0.5, 1, 1.5, 2, 3, 4, 5, 7.5, 10, 20, 50, 100, 1e9]
 LOCOMOTION_PREFIX = ("walk", "run", "dash")
@@ -296,10 +298,9 @@ def write_reports(corpus: Path, reports: Path, timings: dict | None = None) -> d
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .corpus import DEFAULT_OUT, DEFAULT_REPORTS
     ap = argparse.ArgumentParser(prog="python -m export.corpus_report")
-    ap.add_argument("--corpus", type=Path, default=DEFAULT_OUT)
-    ap.add_argument("--reports", type=Path, default=DEFAULT_REPORTS)
+    ap.add_argument("--corpus", type=Path, default=CORPUS)
+    ap.add_argument("--reports", type=Path, default=REPORTS)
     args = ap.parse_args(argv)
     write_reports(args.corpus, args.reports)
     print(args.reports / "corpus.md")

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry.skeleton import JOINT_INDEX, NUM_JOINTS, PARENTS
+from ..geometry.skeleton import JOINT_INDEX, JOINT_NAMES, NUM_JOINTS, PARENTS
 
 A_YUP_TO_ZUP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])  # Rx(+90 deg)
 
@@ -42,53 +42,38 @@ SOURCE_JOINTS = [
     "UpperLeg_R", "LowerLeg_R", "Foot_R", "Toes_R",
 ]
 
-# body joint -> source joint whose position it should match (used for the error measure)
-POSITION_MAP = {
-    "left_hip": "UpperLeg_L", "right_hip": "UpperLeg_R", "spine1": "Spine", "left_knee": "LowerLeg_L",
-    "right_knee": "LowerLeg_R", "spine2": "Chest", "left_ankle": "Foot_L", "right_ankle": "Foot_R",
-    "left_foot": "Toes_L", "right_foot": "Toes_R", "neck": "Neck", "left_collar": "Shoulder_L",
-    "right_collar": "Shoulder_R", "head": "Head", "left_shoulder": "UpperArm_L",
-    "right_shoulder": "UpperArm_R", "left_elbow": "LowerArm_L", "right_elbow": "LowerArm_R",
-    "left_wrist": "Hand_L", "right_wrist": "Hand_R",
+SIDES = (("left", "L"), ("right", "R"))  # our joints are named "left_knee", the source's "LowerLeg_L"
+# our limb joints (without the side) -> the source joint at the same place
+LIMB_SOURCE = {"hip": "UpperLeg", "knee": "LowerLeg", "ankle": "Foot", "foot": "Toes", "collar": "Shoulder",
+               "shoulder": "UpperArm", "elbow": "LowerArm", "wrist": "Hand"}
+# the limb bones (joint, child) of each side, from the body outwards
+LIMB_BONES = (("collar", "shoulder"), ("shoulder", "elbow"), ("elbow", "wrist"), ("hip", "knee"), ("knee", "ankle"),
+              ("ankle", "foot"))
+
+# body joint -> source joint whose position it should match (used for the error measure), in our joint
+# order; spine3 has no source joint
+SOURCE_OF = {"spine1": "Spine", "spine2": "Chest", "neck": "Neck", "head": "Head",
+             **{f"{side}_{part}": f"{src}_{s}" for part, src in LIMB_SOURCE.items() for side, s in SIDES}}
+POSITION_MAP = {name: SOURCE_OF[name] for name in JOINT_NAMES[:22] if name in SOURCE_OF}
+
+# body joint -> (body child whose direction is the primary axis, source (from, to) of that bone)
+PRIMARY = {
+    "spine1": ("spine2", ("Spine", "Chest")),
+    "spine2": ("spine3", ("Chest", "Neck")),
+    "spine3": ("neck", ("Chest", "Neck")),
+    "neck": ("head", ("Neck", "Head")),
+    **{f"{side}_{joint}": (f"{side}_{child}", (SOURCE_OF[f"{side}_{joint}"], SOURCE_OF[f"{side}_{child}"]))
+       for joint, child in LIMB_BONES for side, _ in SIDES},
 }
 
-# the source scaled to our body's proportions, bone by bone: body joint -> (anchor body joint, source
-# joint, source anchor); "hips" is the midpoint of the two hip joints (where retarget() puts the root).
-# Each target joint = its anchor's target + our rest length (anchor -> joint) x the source direction
-# (source anchor -> source joint). Topological order. The collars hang off the chest beside the neck:
-# there the source's direction (Chest -> Shoulder, 21 deg off the spine against our 5 deg) is where its
-# rig puts the joint, not motion, so their target is our rest offset carried by the source's chest frame
-# (up = Chest -> Neck, across = the shoulder line), marked "chest_frame".
-PROPORTION_CHAIN = [
-    ("left_hip", "hips", "UpperLeg_L", "hips"), ("right_hip", "hips", "UpperLeg_R", "hips"),
-    ("spine1", "hips", "Spine", "hips"), ("spine2", "spine1", "Chest", "Spine"),
-    ("neck", "spine2", "Neck", "Chest"), ("head", "neck", "Head", "Neck"),
-    ("left_collar", "spine2", "chest_frame", "Chest"), ("right_collar", "spine2", "chest_frame", "Chest"),
-    ("left_shoulder", "left_collar", "UpperArm_L", "Shoulder_L"),
-    ("right_shoulder", "right_collar", "UpperArm_R", "Shoulder_R"),
-    ("left_elbow", "left_shoulder", "LowerArm_L", "UpperArm_L"),
-    ("right_elbow", "right_shoulder", "LowerArm_R", "UpperArm_R"),
-    ("left_wrist", "left_elbow", "Hand_L", "LowerArm_L"), ("right_wrist", "right_elbow", "Hand_R", "LowerArm_R"),
-    ("left_knee", "left_hip", "LowerLeg_L", "UpperLeg_L"), ("right_knee", "right_hip", "LowerLeg_R", "UpperLeg_R"),
-    ("left_ankle", "left_knee", "Foot_L", "LowerLeg_L"), ("right_ankle", "right_knee", "Foot_R", "LowerLeg_R"),
-    ("left_foot", "left_ankle", "Toes_L", "Foot_L"), ("right_foot", "right_ankle", "Toes_R", "Foot_R"),
-]
-
-# limb joints with a calibrated twist axis: body joint -> (source joint, source child, reference kind)
+# limb joints with a calibrated twist axis: body joint -> (source joint, source child, reference kind);
+# the reference of a leg joint is its knee's bend, of an arm joint its elbow's, of a collar the chest
+TWIST_REFERENCE = {"collar": "chest_up", "hip": "knee", "knee": "knee", "ankle": "knee", "shoulder": "elbow",
+                   "elbow": "elbow"}
 CALIBRATED = {
     "neck": ("Neck", "Head", "shoulder_line"),
-    "left_collar": ("Shoulder_L", "UpperArm_L", "chest_up"),
-    "right_collar": ("Shoulder_R", "UpperArm_R", "chest_up"),
-    "left_hip": ("UpperLeg_L", "LowerLeg_L", "knee_L"),
-    "right_hip": ("UpperLeg_R", "LowerLeg_R", "knee_R"),
-    "left_knee": ("LowerLeg_L", "Foot_L", "knee_L"),
-    "right_knee": ("LowerLeg_R", "Foot_R", "knee_R"),
-    "left_ankle": ("Foot_L", "Toes_L", "knee_L"),
-    "right_ankle": ("Foot_R", "Toes_R", "knee_R"),
-    "left_shoulder": ("UpperArm_L", "LowerArm_L", "elbow_L"),
-    "right_shoulder": ("UpperArm_R", "LowerArm_R", "elbow_R"),
-    "left_elbow": ("LowerArm_L", "Hand_L", "elbow_L"),
-    "right_elbow": ("LowerArm_R", "Hand_R", "elbow_R"),
+    **{f"{side}_{joint}": (*PRIMARY[f"{side}_{joint}"][1], ref if ref == "chest_up" else f"{ref}_{s}")
+       for joint, ref in TWIST_REFERENCE.items() for side, s in SIDES},
 }
 # the rest-frame axis (our body frame: Y up, +Z forward, left = +x) each reference stands for:
 # knee bend normal thigh x shin of a leg bending backwards = +x; elbow bend normal of a T-pose arm
@@ -98,9 +83,10 @@ REST_REFERENCE = {
     "knee_L": (1.0, 0.0, 0.0), "knee_R": (1.0, 0.0, 0.0),
     "elbow_L": (0.0, -1.0, 0.0), "elbow_R": (0.0, 1.0, 0.0),
 }
-LEAVES = {"head": ("Head", "Neck", "neck"), "left_wrist": ("Hand_L", "LowerArm_L", "left_elbow"),
-          "right_wrist": ("Hand_R", "LowerArm_R", "right_elbow"),
-          "left_foot": ("Toes_L", "Foot_L", "left_ankle"), "right_foot": ("Toes_R", "Foot_R", "right_ankle")}
+# joints without a source child: body joint -> (source joint, source parent, body parent)
+LEAVES = {leaf: (SOURCE_OF[leaf], SOURCE_OF[parent], parent) for leaf, parent in (
+    ("head", "neck"), *((f"{side}_{leaf}", f"{side}_{parent}") for parent, leaf in (("elbow", "wrist"), ("ankle", "foot"))
+                        for side, _ in SIDES))}
 BEND_MIN_DEG = 25.0  # frames whose knee / elbow bends more than this calibrate the limb twist axes
 FINGER_CURL_DEG = (12.0, 18.0, 12.0)  # relaxed hand: curl of segments 1, 2, 3 (thumb: half)
 
@@ -256,27 +242,6 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
-# body joint -> (body child whose direction is the primary axis, source (from, to) of that bone)
-PRIMARY = {
-    "spine1": ("spine2", ("Spine", "Chest")),
-    "spine2": ("spine3", ("Chest", "Neck")),
-    "spine3": ("neck", ("Chest", "Neck")),
-    "neck": ("head", ("Neck", "Head")),
-    "left_collar": ("left_shoulder", ("Shoulder_L", "UpperArm_L")),
-    "right_collar": ("right_shoulder", ("Shoulder_R", "UpperArm_R")),
-    "left_shoulder": ("left_elbow", ("UpperArm_L", "LowerArm_L")),
-    "right_shoulder": ("right_elbow", ("UpperArm_R", "LowerArm_R")),
-    "left_elbow": ("left_wrist", ("LowerArm_L", "Hand_L")),
-    "right_elbow": ("right_wrist", ("LowerArm_R", "Hand_R")),
-    "left_hip": ("left_knee", ("UpperLeg_L", "LowerLeg_L")),
-    "right_hip": ("right_knee", ("UpperLeg_R", "LowerLeg_R")),
-    "left_knee": ("left_ankle", ("LowerLeg_L", "Foot_L")),
-    "right_knee": ("right_ankle", ("LowerLeg_R", "Foot_R")),
-    "left_ankle": ("left_foot", ("Foot_L", "Toes_L")),
-    "right_ankle": ("right_foot", ("Foot_R", "Toes_R")),
-}
-
-
 def world_rotations(src: SourceMotion, rest: np.ndarray, cal: Calibration) -> np.ndarray:
     """World rotations G (F, 22, 3, 3) of body joints 0..21 from a source motion (already in Z up)."""
     j = JOINT_INDEX
@@ -314,10 +279,6 @@ def to_world(src: SourceMotion, scale: float) -> SourceMotion:
 
 FOOT_JOINTS = ("left_ankle", "right_ankle", "left_foot", "right_foot")
 CONTACT_SPEED = 0.20  # m/s: a foot joint slower than this (and low) is in contact
-CONTACT_HEIGHT = 0.05  # m above the clip's ground estimate
-SLIDE_HEIGHT = 0.03  # m: a foot joint within this of its lowest level in the clip (5th percentile) is low
-SLIDE_SPEED = 0.5  # m/s: ... and slower than this is planted; sliding = its mean speed while planted
-SOURCE_FEET = ("Foot_L", "Foot_R", "Toes_L", "Toes_R")
 
 
 def sole_heights(positions: np.ndarray, rest: np.ndarray, sole_y: float) -> np.ndarray:
@@ -335,16 +296,6 @@ def foot_speed(positions: np.ndarray, fps: float, idx: list[int] | None = None) 
         return np.zeros(xy.shape[:2])
     v = np.gradient(xy, axis=0) * fps
     return np.linalg.norm(v, axis=-1)
-
-
-def planted_slide(positions: np.ndarray, idx: list[int], fps: float) -> float:
-    """Mean horizontal speed (m/s) of foot joints idx over their planted frames (low and slow); the same
-    definition on our body and on the source tells whether retargeting adds sliding."""
-    z = positions[:, idx, 2]  # (F, K)
-    low = z - np.percentile(z, 5, axis=0) < SLIDE_HEIGHT
-    v = foot_speed(positions, fps, idx)
-    planted = low & (v < SLIDE_SPEED)
-    return float(v[planted].mean()) if planted.any() else 0.0
 
 
 @dataclass
@@ -392,60 +343,3 @@ def retarget(src_cm: SourceMotion, rest: np.ndarray, cal: Calibration, sole_y: f
     pos = pos + [0.0, 0.0, shift]
     src_pos = src.positions + [0.0, 0.0, shift]
     return Retargeted(rots, trans, pos, src_pos, shift)
-
-
-def proportioned_source(source: np.ndarray, rest: np.ndarray) -> np.ndarray:
-    """The source skeleton scaled to our body's proportions bone by bone (PROPORTION_CHAIN):
-    source (F, 21, 3) world joints -> (F, 20, 3) targets for the body joints of POSITION_MAP, in its order.
-    Bone directions are the source's, bone lengths ours; the hips midpoint is the source's."""
-    def src_p(name: str) -> np.ndarray:  # (F, 3)
-        if name == "hips":
-            return 0.5 * (source[:, SOURCE_JOINTS.index("UpperLeg_L")] + source[:, SOURCE_JOINTS.index("UpperLeg_R")])
-        return source[:, SOURCE_JOINTS.index(name)]
-
-    def rest_p(name: str) -> np.ndarray:  # (3,)
-        if name == "hips":
-            return 0.5 * (rest[JOINT_INDEX["left_hip"]] + rest[JOINT_INDEX["right_hip"]])
-        return rest[JOINT_INDEX[name]]
-
-    target = {"hips": src_p("hips")}
-    chest_src = frame_from(src_p("Neck") - src_p("Chest"), src_p("Shoulder_L") - src_p("Shoulder_R"))  # (F, 3, 3)
-    chest_rest = frame_from(rest_p("neck") - rest_p("spine2"), rest_p("left_collar") - rest_p("right_collar"))
-    for body_j, anchor, src_j, src_anchor in PROPORTION_CHAIN:
-        if src_j == "chest_frame":
-            offset = chest_rest.T @ (rest_p(body_j) - rest_p(anchor))  # (3,) in the chest frame
-            target[body_j] = target[anchor] + np.einsum("fab,b->fa", chest_src, offset)
-            continue
-        length = float(np.linalg.norm(rest_p(body_j) - rest_p(anchor)))
-        d = src_p(src_j) - src_p(src_anchor)  # (F, 3)
-        d = d / np.maximum(np.linalg.norm(d, axis=-1, keepdims=True), 1e-9)
-        target[body_j] = target[anchor] + length * d
-    return np.stack([target[b] for b in POSITION_MAP], axis=1)  # (F, 20, 3)
-
-
-def retarget_metrics(res: Retargeted, rest: np.ndarray, sole_y: float, fps: float) -> dict:
-    """Joint position error vs the source scaled to our proportions bone by bone (mpjpe_cm, max_err_cm,
-    worst_joint) and vs the source scaled uniformly by leg length (mpjpe_uniform_cm: adds the two
-    skeletons' proportion differences), foot sliding, ground penetration and floating."""
-    body_idx = [JOINT_INDEX[b] for b in POSITION_MAP]
-    src_idx = [SOURCE_JOINTS.index(s) for s in POSITION_MAP.values()]
-    err_uniform = np.linalg.norm(res.positions[:, body_idx] - res.source[:, src_idx], axis=-1)  # (F, 20)
-    err = np.linalg.norm(res.positions[:, body_idx] - proportioned_source(res.source, rest), axis=-1)  # (F, 20)
-    soles = sole_heights(res.positions, rest, sole_y)  # (F, 4)
-    speed = foot_speed(res.positions, fps)
-    low = soles.min(1)
-    contact = (soles < CONTACT_HEIGHT) & (speed < CONTACT_SPEED)
-    per_joint = err.mean(0)
-    return {
-        "mpjpe_cm": float(err.mean() * 100),
-        "max_err_cm": float(err.max() * 100),
-        "worst_joint": list(POSITION_MAP)[int(per_joint.argmax())],
-        "mpjpe_uniform_cm": float(err_uniform.mean() * 100),
-        "max_err_uniform_cm": float(err_uniform.max() * 100),
-        "slide_cm_s": planted_slide(res.positions, [JOINT_INDEX[n] for n in FOOT_JOINTS], fps) * 100,
-        "slide_source_cm_s": planted_slide(res.source, [SOURCE_JOINTS.index(n) for n in SOURCE_FEET], fps) * 100,
-        "penetration_cm": float(max(0.0, -low.min()) * 100),
-        "penetration_frac": float((low < -0.01).mean()),
-        "float_cm": float(np.median(low[contact.any(1)]) * 100) if contact.any() else float("nan"),
-        "airborne_frac": float((low > CONTACT_HEIGHT).mean()),
-    }

@@ -20,7 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -28,27 +28,12 @@ import torch
 
 from . import baselines, metrics
 from .eval_data import FOOT_JOINTS, EvalData, Windows
-from .rollout import macvae_step
+from .long_term import long_term
+from .report import checks
+from .rollout import actor_step, macvae_step, style_ids
+from .settings import INTERP_METHODS, MACVAE_METHODS, QUICK, Settings, capped, out_of_time
 
-MACVAE_METHODS = ("macvae", "macvae_zero_canon", "macvae_prevnet_all", "macvae_shared_latent")
-INTERP_METHODS = ("actor_interp", "actor_interp_aligned")
-LONG_TERM_METHODS = ("macvae", "macvae_zero_canon", "actor_interp", "actor_interp_aligned")
 CHECKPOINT_NAMES = ("ckpt.pt", "last.pt", "model.pt", "best.pt")
-
-
-@dataclass
-class Settings:
-    reps: int = 10
-    cap_per_label: int = 40  # windows per label in each generated / reference sample
-    long_steps: int = 20
-    long_sequences: int = 32
-    seed: int = 0
-    jerk_context: int = 10  # frames before/after the transition start in the jerk curve plot
-    budget_minutes: float = 14.0  # > 0: stop repeating (after >= 2 repetitions) when a section would overrun
-    quick: bool = False
-
-
-QUICK = Settings(reps=2, cap_per_label=6, long_steps=4, long_sequences=6, budget_minutes=0.0, quick=True)
 
 
 class Recognize:
@@ -72,35 +57,7 @@ class Recognize:
         return lg, ft, _foot_of(j, ln)
 
 
-def _out_of_time(settings: Settings, r: int, started: float, share: float, run_start: float | None = None) -> bool:
-    """True when another repetition of a section that began at `started` (r + 1 done) would end after
-    run_start + share * budget (run_start defaults to started)."""
-    if settings.budget_minutes <= 0 or r + 1 < 2:
-        return False
-    per = (time.time() - started) / (r + 1)
-    base = started if run_start is None else run_start
-    return time.time() + per > base + share * settings.budget_minutes * 60
-
-
-def _capped(labels: np.ndarray, cap: int, rng: np.random.Generator, eligible: np.ndarray | None = None) -> np.ndarray:
-    """Random indices, at most `cap` per label (the official test_per_label sampling)."""
-    idx = np.flatnonzero(eligible) if eligible is not None else np.arange(len(labels))
-    idx = rng.permutation(idx)
-    out, count = [], {}
-    for i in idx:
-        c = int(labels[i])
-        if count.get(c, 0) < cap:
-            count[c] = count.get(c, 0) + 1
-            out.append(i)
-    return np.sort(np.array(out, np.int64))
-
-
-def _style(model, style: np.ndarray) -> np.ndarray:
-    """Style ids for a model: the corpus ids if it is style-conditioned, else 0."""
-    return style if getattr(model.config, "use_style", False) else np.zeros_like(style)
-
-
-def _generate_windows(name: str, model, actor, w: Windows, idx: np.ndarray, gen: torch.Generator,
+def generate_windows(name: str, model, actor, w: Windows, idx: np.ndarray, gen: torch.Generator,
                       batch: int = 256) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """[S_p, T, S_c] for the windows idx: MACVAE variants get the real S_p; the interpolation
     baselines generate S_p and S_c with ACTOR; 'actor' gives (None, None, S_c) single steps."""
@@ -110,16 +67,15 @@ def _generate_windows(name: str, model, actor, w: Windows, idx: np.ndarray, gen:
         if name in MACVAE_METHODS:
             prev = [w.part(i, "prev") for i in ii]
             t, c = macvae_step(model, prev, w.action[ii], w.trans_len[ii], w.curr_len[ii],
-                               _style(model, w.style[ii]), gen)
+                               style_ids(model, w.style[ii]), gen)
             out += list(zip(prev, t, c))
         elif name in INTERP_METHODS:
             out += baselines.actor_interp(actor, w.prev_action[ii], w.action[ii], w.prev_len[ii], w.trans_len[ii],
-                                          w.curr_len[ii], _style(actor, w.style[ii]), gen,
+                                          w.curr_len[ii], style_ids(actor, w.style[ii]), gen,
                                           aligned=name == "actor_interp_aligned")
         elif name == "actor":
-            from .rollout import actor_step
             out += [(None, None, c) for c in actor_step(actor, w.action[ii], w.curr_len[ii],
-                                                        _style(actor, w.style[ii]), gen)]
+                                                        style_ids(actor, w.style[ii]), gen)]
         else:
             raise ValueError(f"evaluate: unknown method {name!r}")
     return out
@@ -180,8 +136,6 @@ def segment_section(data: EvalData, rec: Recognize, actor, settings: Settings, r
     """Supplement to the action section on all real single-action segments (many more than the test
     windows): real train / test segments and ACTOR generating each test segment's label and length.
     Keys action_segments.<method>.<metric>."""
-    from .rollout import actor_step
-
     t0 = time.time()
     max_len = rec.max_len
     seg = {s: data.segments(s, mirrored=False, max_len=max_len) for s in ("train", "test")}
@@ -192,10 +146,10 @@ def segment_section(data: EvalData, rec: Recognize, actor, settings: Settings, r
     per: dict[str, list[float]] = {}
     for r in range(settings.reps):
         tr, te = seg["train"].labels, seg["test"].labels
-        gen_idx = _capped(te, settings.cap_per_label, rng)
-        ref_tr = _capped(tr, settings.cap_per_label, rng)
-        ref_te = _capped(te, settings.cap_per_label, rng)
-        real_tr = _capped(tr, settings.cap_per_label, rng)
+        gen_idx = capped(te, settings.cap_per_label, rng)
+        ref_tr = capped(tr, settings.cap_per_label, rng)
+        ref_te = capped(te, settings.cap_per_label, rng)
+        real_tr = capped(tr, settings.cap_per_label, rng)
         f_tr, f_te = real["train"][1][ref_tr], real["test"][1][ref_te]
         rows = {"real_train": (real["train"][0][real_tr], real["train"][1][real_tr], tr[real_tr],
                                foot["train"][real_tr].mean(0)),
@@ -205,7 +159,7 @@ def segment_section(data: EvalData, rec: Recognize, actor, settings: Settings, r
             motions = []
             for s in range(0, len(gen_idx), 256):
                 ii = gen_idx[s:s + 256]
-                motions += actor_step(actor, te[ii], seg["test"].lengths[ii], _style(actor, styles[ii]), gen)
+                motions += actor_step(actor, te[ii], seg["test"].lengths[ii], style_ids(actor, styles[ii]), gen)
             lg, ft, fh = rec.with_foot(motions)
             rows["actor"] = (lg, ft, te[gen_idx], np.array(fh))
         for name, (lg, ft, lab, fh) in rows.items():
@@ -216,9 +170,6 @@ def segment_section(data: EvalData, rec: Recognize, actor, settings: Settings, r
 
 
 def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print) -> dict:
-    from .long_term import long_term
-    from .report import checks
-
     """All three sections. models: name -> model for 'actor' and the MACVAE variants present."""
     t0 = time.time()
     rng = np.random.default_rng(settings.seed)
@@ -255,12 +206,12 @@ def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print)
     t_sec = time.time()
     for r in range(settings.reps):
         tr = time.time()
-        gen_idx = _capped(test_w.action, settings.cap_per_label, rng)
-        ref_tr = _capped(train_w.action, settings.cap_per_label, rng)
-        ref_te = _capped(test_w.action, settings.cap_per_label, rng)
-        real_tr_idx = _capped(train_w.action, settings.cap_per_label, rng)
-        ref_t_tr = _capped(train_w.action, settings.cap_per_label, rng, train_w.trans_len > 0)
-        ref_t_te = _capped(test_w.action, settings.cap_per_label, rng, test_w.trans_len > 0)
+        gen_idx = capped(test_w.action, settings.cap_per_label, rng)
+        ref_tr = capped(train_w.action, settings.cap_per_label, rng)
+        ref_te = capped(test_w.action, settings.cap_per_label, rng)
+        real_tr_idx = capped(train_w.action, settings.cap_per_label, rng)
+        ref_t_tr = capped(train_w.action, settings.cap_per_label, rng, train_w.trans_len > 0)
+        ref_t_te = capped(test_w.action, settings.cap_per_label, rng, test_w.trans_len > 0)
         f_ref_tr, f_ref_te = real["train"]["feats"][ref_tr], real["test"]["feats"][ref_te]
         pos = {s: {int(k): n for n, k in enumerate(real[s]["t_index"])} for s in ("train", "test")}
         ft_ref_tr = real["train"]["t_feats"][[pos["train"][i] for i in ref_t_tr]]
@@ -278,7 +229,7 @@ def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print)
         add("transition.real_test.peak_jerk", rt["t_jerk"][sel, 0].mean())
         add("transition.real_test.jerk_area", rt["t_jerk"][sel, 1].mean())
         for name in methods:
-            out = _generate_windows(name, models.get(name), actor, test_w, gen_idx, gen)
+            out = generate_windows(name, models.get(name), actor, test_w, gen_idx, gen)
             sc = [c for _, _, c in out]
             lg, ft, fh = rec.with_foot(sc)
             row = _action_row(lg, ft, test_w.action[gen_idx], f_ref_tr, f_ref_te, rng, fh)
@@ -296,7 +247,7 @@ def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print)
             if r == 0:
                 curves[name] = np.nanmean(tcurves, 0)
         log(f"evaluate: repetition {r + 1}/{settings.reps} action+transition in {time.time() - tr:.0f}s")
-        if _out_of_time(settings, r, t_sec, 0.3, t0):
+        if out_of_time(settings, r, t_sec, 0.3, t0):
             log(f"evaluate: time budget: action+transition stop after {r + 1} repetitions")
             break
     reps_done = r + 1

@@ -18,7 +18,7 @@ from ..data.corpus_data import load_corpus
 from ..models import load_checkpoint
 from ..geometry import frame as frame_mod
 from . import rollout
-from ..training.train import corpus_data
+from ..training.examples import corpus_data
 
 JOINTS = {3: "spine1", 6: "spine2", 9: "spine3", 12: "neck", 16: "l_shoulder", 17: "r_shoulder"}
 

@@ -10,8 +10,8 @@ import time
 import numpy as np
 
 from . import baselines, metrics
-from .evaluate import INTERP_METHODS, LONG_TERM_METHODS, _capped, _out_of_time, _style
-from .rollout import multiact
+from .rollout import multiact, style_ids
+from .settings import INTERP_METHODS, LONG_TERM_METHODS, capped, out_of_time
 
 
 def label_walks(pairs: np.ndarray, n: int, steps: int, rng: np.random.Generator) -> np.ndarray:
@@ -21,7 +21,7 @@ def label_walks(pairs: np.ndarray, n: int, steps: int, rng: np.random.Generator)
         succ.setdefault(int(a), []).append(int(b))
     succ = {a: sorted(set(v)) for a, v in succ.items()}
     if not succ:
-        raise ValueError("eval_long_term.label_walks: no label pairs")
+        raise ValueError("long_term.label_walks: no label pairs")
     starts = sorted(succ)
     out = np.zeros((n, steps), np.int64)
     for i in range(n):
@@ -49,18 +49,18 @@ def long_term(data, rec, models, settings, rng, gen, real, log, run_start: float
     for r in range(settings.reps):
         tr = time.time()
         labels = label_walks(pairs, settings.long_sequences, steps, rng)
-        ref = _capped(test_w.action, settings.cap_per_label, rng, test_w.trans_len > 0)
+        ref = capped(test_w.action, settings.cap_per_label, rng, test_w.trans_len > 0)
         pos = {int(k): n for n, k in enumerate(real["test"]["t_index"])}
         ft_ref = real["test"]["t_feats"][[pos[i] for i in ref]]
         style = rng.choice(test_w.style, size=settings.long_sequences)  # one style per sequence
         for name in methods:
             if name in INTERP_METHODS:
                 seqs = baselines.interp_rollout(actor, labels, tl, al, gen, aligned=name == "actor_interp_aligned",
-                                                style=_style(actor, style))
+                                                style=style_ids(actor, style))
             else:
                 if getattr(models[name].config, "use_style", False) != getattr(actor.config, "use_style", False):
                     raise ValueError(f"evaluate: {name} and actor disagree on use_style")
-                seqs = multiact(actor, models[name], labels, tl, al, gen, style=_style(actor, style))
+                seqs = multiact(actor, models[name], labels, tl, al, gen, style=style_ids(actor, style))
             for k in range(steps):
                 acts = [m.action(k) for m in seqs]
                 lg, _, (h, p) = rec.with_foot(acts)
@@ -74,7 +74,7 @@ def long_term(data, rec, models, settings, rng, gen, real, log, run_start: float
                 for key, v in row.items():
                     vals.setdefault(f"long_term.{name}.{key}", np.full((settings.reps, steps), np.nan))[r, k] = v
         log(f"evaluate: repetition {r + 1}/{settings.reps} long-term in {time.time() - tr:.0f}s")
-        if _out_of_time(settings, r, t_sec, 0.95 if run_start is not None else 0.45, run_start):
+        if out_of_time(settings, r, t_sec, 0.95 if run_start is not None else 0.45, run_start):
             log(f"evaluate: time budget: long-term stops after {r + 1} repetitions")
             break
     done = r + 1

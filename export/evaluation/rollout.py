@@ -146,3 +146,8 @@ def multiact(actor, macvae, labels: np.ndarray, trans_len: np.ndarray, action_le
             spans[i].append(StepSpan(int(lab[i]), start, start + len(trans[i]), start + len(trans[i]) + len(acts[i])))
         last_action = acts
     return [LongMotion(np.concatenate(parts[i]).astype(np.float32), spans[i]) for i in range(b)]
+
+
+def style_ids(model, style: np.ndarray) -> np.ndarray:
+    """Style ids for a model: the corpus ids if it is style-conditioned, else 0."""
+    return style if getattr(model.config, "use_style", False) else np.zeros_like(style)

@@ -11,7 +11,7 @@ export/evaluate.py's action section (same recognizer, same features, same capped
 - macvae: the real test windows' S_p, prepared by rollout.macvae_step exactly as for the PyTorch model
   (last frames that fit, face-front/zero canonicalization per the model config, left-aligned, zero
   padding, prev_len / trans_len / curr_len / action / style ids of the window), via
-  evaluate._generate_windows; the ONNX file sits behind the models' `generate` interface (OnnxModel).
+  evaluate.generate_windows; the ONNX file sits behind the models' `generate` interface (OnnxModel).
 - actor: the test windows' action labels, S_c lengths and styles (evaluate's `actor` row).
 Per repetition r (noise seed seed + r, capped window sample drawn once per repetition and shared by
 all variants): FID vs real test S_c features, FID vs real train S_c features, top-1; then
@@ -40,11 +40,12 @@ from . import metrics
 from ..onnx import optimize
 from ..onnx.bundle import sha256_file
 from .eval_data import EvalData, load_eval_data
-from .evaluate import Recognize, _capped, _generate_windows
+from .evaluate import Recognize, generate_windows
 from ..models import config_from_dict
 from ..onnx.onnx_export import INPUTS
 from ..paths import CACHE
 from .recognizer import load_recognizer
+from .settings import capped
 
 MODELS = ("macvae", "actor")
 VARIANTS = {"fp16": "fp16w", "int8": "int8"}  # our name -> export/optimize.py variant
@@ -57,7 +58,7 @@ DEFAULT_CACHE = CACHE / "variants"
 @dataclass
 class Settings:
     reps: int = 5
-    cap_per_label: int = 40  # as evaluate.Settings: windows per label in each generated / reference sample
+    cap_per_label: int = 40  # as settings.Settings: windows per label in each generated / reference sample
     seed: int = 0
     threads: int = 1
     quick: bool = False
@@ -81,7 +82,7 @@ class OnnxModel:
         self.names = INPUTS[config.kind]
         have = [i.name for i in self.sess.get_inputs()]
         if sorted(have) != sorted(self.names):
-            raise ValueError(f"eval_variants: {path} inputs {have} are not the {config.kind} contract {self.names}")
+            raise ValueError(f"variants: {path} inputs {have} are not the {config.kind} contract {self.names}")
 
     def generate(self, *args) -> torch.Tensor:
         feeds = {}
@@ -126,13 +127,13 @@ def evaluate_files(kind: str, files: dict[str, str], config, data: EvalData, rec
                    settings: Settings, log=print) -> dict[str, dict]:
     """Metrics of each file (files["fp32"] is the reference) on the same inputs and noise per repetition."""
     if "fp32" not in files:
-        raise ValueError("eval_variants.evaluate_files: files must include the fp32 reference")
+        raise ValueError("variants.evaluate_files: files must include the fp32 reference")
     if list(config.labels) != list(data.labels):
-        raise ValueError(f"eval_variants: {kind} labels {list(config.labels)} differ from the corpus labels "
+        raise ValueError(f"variants: {kind} labels {list(config.labels)} differ from the corpus labels "
                          f"{list(data.labels)}")
     test_w, train_w = data.windows["test"], data.windows["train"]
     if getattr(config, "use_style", False) and len(test_w) and int(test_w.style.max()) >= len(config.styles):
-        raise ValueError(f"eval_variants: corpus style id {int(test_w.style.max())} outside the {kind} "
+        raise ValueError(f"variants: corpus style id {int(test_w.style.max())} outside the {kind} "
                          f"model's {len(config.styles)} styles")
     names = ["fp32"] + [n for n in files if n != "fp32"]
     models = {n: OnnxModel(files[n], config, settings.threads) for n in names}
@@ -141,9 +142,9 @@ def evaluate_files(kind: str, files: dict[str, str], config, data: EvalData, rec
     for r in range(settings.reps):
         t0 = time.time()
         rng = np.random.default_rng([settings.seed, r])
-        gen_idx = _capped(test_w.action, settings.cap_per_label, rng)
-        ref_tr = _capped(train_w.action, settings.cap_per_label, rng)
-        ref_te = _capped(test_w.action, settings.cap_per_label, rng)
+        gen_idx = capped(test_w.action, settings.cap_per_label, rng)
+        ref_tr = capped(train_w.action, settings.cap_per_label, rng)
+        ref_te = capped(test_w.action, settings.cap_per_label, rng)
         f_tr, f_te = real["train"][1][ref_tr], real["test"][1][ref_te]
         ref_out = None
         for n in names:
@@ -151,9 +152,9 @@ def evaluate_files(kind: str, files: dict[str, str], config, data: EvalData, rec
             m.outputs = []
             gen = torch.Generator().manual_seed(settings.seed + r)  # same noise for every variant
             if kind == "macvae":
-                out = _generate_windows("macvae", m, None, test_w, gen_idx, gen)
+                out = generate_windows("macvae", m, None, test_w, gen_idx, gen)
             else:
-                out = _generate_windows("actor", None, m, test_w, gen_idx, gen)
+                out = generate_windows("actor", None, m, test_w, gen_idx, gen)
             lg, ft, _ = rec.with_foot([c for _, _, c in out])
             per[n]["fid_test"].append(metrics.fid(ft, f_te))
             per[n]["fid_train"].append(metrics.fid(ft, f_tr))
@@ -162,7 +163,7 @@ def evaluate_files(kind: str, files: dict[str, str], config, data: EvalData, rec
             if ref_out is None:
                 ref_out = raw
             dev[n] = max(dev[n], float(np.abs(raw - ref_out).max()))
-        log(f"eval_variants: {kind} repetition {r + 1}/{settings.reps} ({len(gen_idx)} windows, "
+        log(f"variants: {kind} repetition {r + 1}/{settings.reps} ({len(gen_idx)} windows, "
             f"{len(names)} files) in {time.time() - t0:.0f}s")
     res = {}
     for n in names:
@@ -182,7 +183,7 @@ def run_bundle(bundle: str | Path, data: EvalData, recognizer, settings: Setting
     torch.manual_seed(settings.seed)
     rec = Recognize(recognizer, data)
     real = real_features(rec, data)
-    log(f"eval_variants: real features of {len(data.windows['train'])} train / {len(data.windows['test'])} "
+    log(f"variants: real features of {len(data.windows['train'])} train / {len(data.windows['test'])} "
         f"test windows in {time.time() - t0:.0f}s")
     out: dict = {}
     for kind, (path, cfg) in bundle_models(bundle).items():
@@ -251,7 +252,7 @@ def main(argv: list[str] | None = None) -> None:
         for n, row in res.get(kind, {}).items():
             print(f"{kind:6s} {n:5s} {row['bytes']:9d} B  fid_test {_fmt(row['fid_test'], 2)}  "
                   f"top1 {_fmt(row['top1'], 3)}  dev {row['max_abs_dev']:.2e}  {'KEPT' if row['kept'] else 'dropped'}")
-    print(f"eval_variants: wrote {jp} and {mp} in {res['meta']['seconds']:.0f}s")
+    print(f"variants: wrote {jp} and {mp} in {res['meta']['seconds']:.0f}s")
 
 
 if __name__ == "__main__":

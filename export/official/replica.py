@@ -72,7 +72,7 @@ class PriorNet(nn.Module):
         return torch.cat((mu_tr, mu_c), dim=1), torch.cat((logvar_tr, logvar_c), dim=1)
 
 
-def _replicate_time(x: torch.Tensor, before: int, after: int) -> torch.Tensor:
+def replicate_time(x: torch.Tensor, before: int, after: int) -> torch.Tensor:
     """Pad x [B, T, C] along T by repeating its first/last frame (F.pad mode="replicate")."""
     parts = [x[:, :1].expand(-1, before, -1)] if before else []
     parts.append(x)
@@ -81,7 +81,7 @@ def _replicate_time(x: torch.Tensor, before: int, after: int) -> torch.Tensor:
     return torch.cat(parts, dim=1)
 
 
-def _time_conv(conv: nn.Conv2d, x: torch.Tensor) -> torch.Tensor:
+def time_conv(conv: nn.Conv2d, x: torch.Tensor) -> torch.Tensor:
     """Official Conv2d(1, C_out, (5, C_in)) over time: x [B, T+4, C_in] -> [B, T, C_out]."""
     return conv(x.unsqueeze(1)).squeeze(3).transpose(1, 2)
 
@@ -117,7 +117,7 @@ class Encoder(nn.Module):
         x = self.pre_coding(torch.cat((encoder_input, self.action_embed(label_mask)), dim=2))  # [B, W, d]
         x = x + posenc.sinusoid_table(x.shape[1], x.shape[2]).to(x)  # PositionalEncoding(W) quirk
         encoded = self.encoder(x.transpose(0, 1), src_key_padding_mask=valid_mask == 0).transpose(0, 1)
-        padded = _replicate_time(encoded, 2, 2)  # [B, W+4, d]
+        padded = replicate_time(encoded, 2, 2)  # [B, W+4, d]
         mean = self._head(self.mean_conv, self.mean_fc, padded)
         logvar = self._head(self.logvar_conv, self.logvar_fc, padded)
         mean = torch.matmul(mean.transpose(1, 2), subaction_mean_mask).transpose(1, 2)  # [B, S, d]
@@ -161,7 +161,7 @@ class Decoder(nn.Module):
             tgt=target.transpose(0, 1), memory=memory.transpose(0, 1), tgt_mask=causal,
             tgt_key_padding_mask=pad, memory_key_padding_mask=pad, tgt_is_causal=True,
         ).transpose(0, 1)  # [B, W, d]
-        return _time_conv(self.post_conv, _replicate_time(decoded, 4, 0))  # causal: 4 frames before
+        return time_conv(self.post_conv, replicate_time(decoded, 4, 0))  # causal: 4 frames before
 
     def forward(self, z: torch.Tensor, output_mask: torch.Tensor, transition_len: torch.Tensor) -> torch.Tensor:
         """z [B, 2, d] (z_p, z_c), output_mask [B, W] in {0,1,2}, transition_len [B] -> [B, W, 315]."""
@@ -179,7 +179,7 @@ class ConvolutionPostprocessor(nn.Module):
 
     def forward(self, pose: torch.Tensor) -> torch.Tensor:
         """pose [B, W, 315] -> [B, W, 315]: 5-frame conv, replicate-padded 2 frames each side."""
-        return _time_conv(self.conv1, _replicate_time(pose, 2, 2))
+        return time_conv(self.conv1, replicate_time(pose, 2, 2))
 
 
 class Postprocess(nn.Module):

@@ -21,7 +21,7 @@ import torch
 from torch import nn
 
 from export.official import posenc, rotation
-from export.official.replica import CVAE, NUM_JOINTS, OUT_FRAME, _replicate_time, _time_conv
+from export.official.replica import CVAE, NUM_JOINTS, OUT_FRAME, replicate_time, time_conv
 
 INPUT_NAMES = ["prev", "prev_len", "trans_len", "curr_len", "action", "style", "z_p", "z_c"]
 OUTPUT_NAMES = ["motion"]
@@ -88,7 +88,7 @@ class MacvaeWrapper(nn.Module):
         shifted = _gather_frames(dec, t - prev_len.unsqueeze(1))  # dec[t - prev_len]
         rel = t - prev_len.unsqueeze(1)
         in_new = ((rel >= 0) & (rel < gen_len.unsqueeze(1))).unsqueeze(-1)  # [B, W, 1]
-        window = _time_conv(self.post, _replicate_time(torch.where(in_new, shifted, from_input), 2, 2))
+        window = time_conv(self.post, replicate_time(torch.where(in_new, shifted, from_input), 2, 2))
         # 5. [T, S_c] to the front, official 6D (columns) -> ours (rows)
         out = _gather_frames(window, t + prev_len.unsqueeze(1))  # [B, W, 315]
         rot = rotation.official_rot6d_to_matrix(out[..., : NUM_JOINTS * 6].reshape(b, w, NUM_JOINTS, 6))

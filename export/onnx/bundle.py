@@ -160,7 +160,7 @@ def bundle_stats(corpus_path: str, window_kind: str | None = None) -> BundleStat
     import torch
 
     from ..data.corpus_data import load_corpus
-    from ..training.train import canonical_segments
+    from ..training.examples import canonical_segments
     c = load_corpus(corpus_path)
     widx = c.window_indices("train", kind=window_kind) if window_kind else c.window_indices("train")
     wins = [c.windows[i] for i in widx]

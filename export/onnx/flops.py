@@ -21,6 +21,8 @@ import time
 import numpy as np
 import onnx
 
+from .step import load_manifest, step_feeds
+
 MAC_OPS = ("MatMul", "Gemm", "Conv", "FusedMatMul", "MatMulInteger", "ConvInteger")
 
 
@@ -132,14 +134,13 @@ def sgemm_peak(n: int = 1024, m: int | None = None, k: int | None = None, reps: 
 
 
 def step_counts(models_dir: str, files: dict[str, str], batches=(1, 4)) -> dict[str, int]:
-    """{"<kind>.<variant>.b<batch>": FLOPs} of the bench step (export/bench.py) for each file."""
-    from . import bench
-    manifest = bench.load_manifest(models_dir)
+    """{"<kind>.<variant>.b<batch>": FLOPs} of the bench step (export/onnx/step.py) for each file."""
+    manifest = load_manifest(models_dir)
     out = {}
     for key, path in files.items():
         kind = key.split(".")[0]
         for b in batches:
-            out[f"{key}.b{b}"] = count(path, bench.step_feeds(manifest, kind, b))["total"]
+            out[f"{key}.b{b}"] = count(path, step_feeds(manifest, kind, b))["total"]
     return out
 
 

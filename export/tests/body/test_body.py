@@ -7,8 +7,7 @@ import pytest
 import torch
 
 from export.body import build as B
-from export.body import asset as bodyasset
-from export.geometry import kinematics
+from export.geometry import kinematics, rotations as R
 from export.body.asset import BodyAsset, load_body, parse_body, write_body
 from export.geometry.skeleton import JOINT_INDEX as J, JOINT_NAMES, PARENTS
 
@@ -85,7 +84,7 @@ def test_normals_outward_and_faces_ccw(body):
 def test_skinning_follows_the_bones(body):
     # a rotated left forearm moves only vertices weighted to the left arm chain
     rots = np.tile(np.eye(3), (52, 1, 1))
-    rots[J["left_elbow"]] = B.R.rot_z(np.array(1.2))
+    rots[J["left_elbow"]] = R.rot_z(np.array(1.2))
     t = lambda a: torch.from_numpy(np.asarray(a, dtype=np.float64))  # noqa: E731
     g, p = kinematics.forward_kinematics(t(body.rest_joints), PARENTS, t(rots), torch.zeros(3, dtype=torch.float64))
     v = kinematics.lbs(kinematics.skinning_transforms(g, p, t(body.rest_joints)), t(body.positions),

@@ -12,6 +12,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from export.data import retarget as rt
+from export.data.retarget_metrics import proportioned_source, retarget_metrics
 from export.geometry.kinematics import forward_kinematics
 from export.geometry.skeleton import JOINT_INDEX as J
 from export.geometry.skeleton import PARENTS
@@ -96,7 +97,7 @@ def test_synthetic_round_trip_recovers_pose_and_positions():
     assert rt.leg_length(rest) == pytest.approx(0.01 * rt.source_leg_length(src))
     np.testing.assert_allclose(res.rotations, rots, atol=1e-6)
     np.testing.assert_allclose(res.positions - [0, 0, res.ground_shift], p_true, atol=1e-6)
-    m = rt.retarget_metrics(res, rest, -0.95, 20.0)
+    m = retarget_metrics(res, rest, -0.95, 20.0)
     assert m["mpjpe_cm"] < 1e-4
 
 
@@ -139,12 +140,12 @@ def test_error_is_measured_against_the_source_in_our_proportions():
     src, _, _ = _synthetic_source(other, rots, trans, rng)
     cal = rt.finish_calibration([rt.calibration_terms(src)])
     res = rt.retarget(src, rest, cal, sole_y=-0.95, fps=20.0)
-    m = rt.retarget_metrics(res, rest, -0.95, 20.0)
+    m = retarget_metrics(res, rest, -0.95, 20.0)
     assert m["mpjpe_cm"] < 1e-3
     assert m["mpjpe_uniform_cm"] > 1.0
     # with equal proportions the two targets coincide
     same, _, _ = _synthetic_source(rest, rots, trans, rng)
     res = rt.retarget(same, rest, cal, sole_y=-0.95, fps=20.0)
-    prop = rt.proportioned_source(res.source, rest)
+    prop = proportioned_source(res.source, rest)
     src_idx = [rt.SOURCE_JOINTS.index(s) for s in rt.POSITION_MAP.values()]
     np.testing.assert_allclose(prop, res.source[:, src_idx], atol=1e-9)

@@ -9,8 +9,9 @@ from export.geometry import frame as frame_mod
 from export.geometry import rotations as rot
 from export.evaluation.eval_data import EvalData, Windows
 from export.evaluation.long_term import label_walks
-from export.evaluation.evaluate import QUICK, run
+from export.evaluation.evaluate import run
 from export.evaluation.report import write_report
+from export.evaluation.settings import QUICK, out_of_time
 from export.models import Actor, ActorConfig, MACVAE, MACVAEConfig
 from export.evaluation.recognizer import ActionRecognizer, RecognizerConfig
 from export.geometry.skeleton import PARENTS
@@ -145,10 +146,9 @@ def test_time_budget_keeps_at_least_two_repetitions():
     import time
     from dataclasses import replace
 
-    from export.evaluation.evaluate import _out_of_time
     s = replace(QUICK, budget_minutes=0.001)  # 0.06 s
     start = time.time() - 1.0
-    assert not _out_of_time(s, 0, start, 0.5)  # never before 2 repetitions
-    assert _out_of_time(s, 1, start, 0.5)
-    assert not _out_of_time(replace(QUICK, budget_minutes=0.0), 5, start, 0.5)  # no budget: never stop
-    assert not _out_of_time(replace(QUICK, budget_minutes=60.0), 1, start, 0.5)
+    assert not out_of_time(s, 0, start, 0.5)  # never before 2 repetitions
+    assert out_of_time(s, 1, start, 0.5)
+    assert not out_of_time(replace(QUICK, budget_minutes=0.0), 5, start, 0.5)  # no budget: never stop
+    assert not out_of_time(replace(QUICK, budget_minutes=60.0), 1, start, 0.5)

@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 import torch
 
-from export.evaluation.recognizer import ActionRecognizer, RecognizerConfig, SegmentSet, evaluate_accuracy, load_recognizer, normalize_joints, save_recognizer, train_recognizer
+from export.evaluation.recognizer import (ActionRecognizer, RecognizerConfig, SegmentSet, load_recognizer, normalize_joints,
+                                          save_recognizer)
+from export.evaluation.recognizer_training import evaluate_accuracy, train_recognizer
 
 J = 22
 

@@ -1,4 +1,4 @@
-"""Training: canonicalization of examples, a short run lowers the loss, resume continues, checkpoints."""
+"""Training: a short run lowers the loss, resume continues, checkpoints, the output bias start."""
 
 import json
 
@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import torch
 
-from export.geometry import frame as frame_mod
-from export.training import train
-from export.models import ActorConfig, MACVAEConfig, load_checkpoint
 from export.geometry.skeleton import PARENTS
+from export.models import ActorConfig, MACVAEConfig, build_model, load_checkpoint
+from export.training import train
+from export.training.examples import synthetic
 from export.training.losses import BodyVertices
 
 
@@ -26,35 +26,10 @@ def tiny_body():
     return BodyVertices(rest, PARENTS, pos, idx, w / w.sum(1, keepdims=True), count=32)
 
 
-def test_canonical_windows_anchor_last_prev_frame():
-    d = train.synthetic("macvae", 6, 3, seed=3)
-    # rotate + shift the world copy, canonicalize again: same canonical windows
-    yaw = torch.tensor(0.7)
-    rz = torch.tensor([[torch.cos(yaw), -torch.sin(yaw), 0], [torch.sin(yaw), torch.cos(yaw), 0], [0, 0, 1.0]])
-    from export.geometry import canonicalize as cm
-    world = cm.apply(d.frames, rz.expand(6, 3, 3), torch.tensor([0.5, -2.0, 0.0]).expand(6, 3))
-    total = d.prev_len + d.trans_len + d.curr_len
-    again = train.canonical_windows(world, d.prev_len, total, "face_front")
-    valid = (torch.arange(120)[None, :] < total[:, None])
-    assert torch.allclose(again[valid], d.frames[valid], atol=1e-4)
-    anchor = again[torch.arange(6), d.prev_len - 1]
-    assert torch.allclose(anchor[:, 312:], torch.zeros(6, 3), atol=1e-5)
-    assert torch.all(again[~valid] == 0)
-
-
-def test_canonical_segments_keep_height_and_face_front():
-    d = train.synthetic("actor", 4, 3, seed=4)
-    first = d.frames[:, 0]
-    assert torch.allclose(first[:, 312:314], torch.zeros(4, 2), atol=1e-5)
-    assert torch.allclose(first[:, 314], torch.full((4,), 0.9), atol=1e-5)
-    from export.geometry.rotations import yaw_zyx
-    assert torch.allclose(yaw_zyx(frame_mod.global_rotation(first)), torch.zeros(4), atol=1e-5)
-
-
 def _run(tmp_path, kind, steps, resume=False):
     labels = ["a", "b", "c"]
-    tr = train.synthetic(kind, 32, 3, seed=1)
-    va = train.synthetic(kind, 8, 3, seed=2)
+    tr = synthetic(kind, 32, 3, seed=1)
+    va = synthetic(kind, 8, 3, seed=2)
     common = dict(labels=labels, d_model=32, n_heads=4, enc_layers=1, dec_layers=1, ff=64, dropout=0.0)
     cfg = MACVAEConfig(**common) if kind == "macvae" else ActorConfig(**common)
     return train.train(cfg, tr, va, tiny_body(), str(tmp_path / kind), minutes=5, batch_size=8, lr=2e-3,
@@ -82,13 +57,13 @@ def test_actor_short_run_lowers_val_loss(tmp_path):
 
 @pytest.mark.parametrize("kind", ["macvae", "actor"])
 def test_output_bias_starts_at_the_mean_target_frame(kind):
-    d = train.synthetic(kind, 12, 3, seed=5)
+    d = synthetic(kind, 12, 3, seed=5)
     mean = train.mean_target_frame(d)
     # by hand: the frames each example must produce
     rows = [d.frames[i, int(d.prev_len[i]):int(d.prev_len[i] + d.trans_len[i] + d.curr_len[i])] for i in range(len(d))]
     torch.testing.assert_close(mean, torch.cat(rows).mean(0))
     common = dict(labels=["a", "b", "c"], d_model=32, n_heads=4, enc_layers=1, dec_layers=1, ff=64, dropout=0.0)
-    model = train.build_model(MACVAEConfig(**common) if kind == "macvae" else ActorConfig(**common))
+    model = build_model(MACVAEConfig(**common) if kind == "macvae" else ActorConfig(**common))
     train.init_output_bias(model, mean)
     layer = model.dec_out.conv if kind == "macvae" else model.out
     torch.testing.assert_close(layer.bias.detach(), mean)
