@@ -14,6 +14,9 @@ import { App } from './app/App';
 import { chooseStartModel, ModelPicker, type LocalPick } from './app/ModelPicker';
 import { SmplhLoader } from './app/SmplhLoader';
 import { encodeShareLink } from './core/shareLink';
+import type { FinishSettings } from './core/finish/options';
+import type { StepFinishReport } from './core/finish/finishMotion';
+import { assemble } from './core/multiact';
 import type { BackendPreference } from './worker/protocol';
 import { FileDrop } from './viewer/FileDrop';
 import { PlayerControls } from './viewer/PlayerControls';
@@ -164,7 +167,7 @@ void choice.then((c) => {
   if (c.problems.length) setStatus(`${c.problems.join('; ')}.`, 'error');
   if (embed) return;
   picker = new ModelPicker(modelSlot, {
-    shareFragment: () => encodeShareLink(app.timeline),
+    shareFragment: () => encodeShareLink(app.timeline, app.finish),
     openLocal,
     navigate: (url) => window.location.assign(url),
   }, c);
@@ -196,6 +199,11 @@ declare global {
       modelId(): string | null;
       smplhMessage(): { text: string; error: boolean };
       modelMessage(): { text: string; error: boolean };
+      /** Clean-up settings and what finishing did to each shown step. */
+      finish(): { settings: FinishSettings; reports: StepFinishReport[] };
+      setFinish(s: FinishSettings): void;
+      /** The timeline's motion as generated (before clean-up). */
+      rawFrames(): number[];
     };
   }
 }
@@ -222,6 +230,9 @@ window.__multiact = {
   modelId: () => app.manifest?.id ?? null,
   smplhMessage: () => ({ text: smplh?.lastMessage ?? '', error: smplh?.lastError ?? false }),
   modelMessage: () => ({ text: picker?.lastMessage ?? '', error: picker?.lastError ?? false }),
+  finish: () => JSON.parse(JSON.stringify({ settings: app.finish, reports: app.finishReports })),
+  setFinish: (s) => app.setFinish(s),
+  rawFrames: () => Array.from(assemble(app.loop?.results() ?? [])),
 };
 
 if (import.meta.hot) import.meta.hot.dispose(() => { drop.dispose(); controls.dispose(); viewer.dispose(); app.client?.dispose(); });

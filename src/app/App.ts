@@ -3,6 +3,9 @@
  * generation loop and its worker, and keeps the views and the 3D viewer in step with them.
  */
 import type { Body } from '../core/body';
+import { describeReport } from '../core/finish/describe';
+import { MotionFinisher, finishBodyOf, stepsOf, type StepFinishReport } from '../core/finish/finishMotion';
+import { DEFAULT_FINISH, activeOptions, sameSettings, settingsFromUnknown, type FinishSettings } from '../core/finish/options';
 import { modelOf, parseManifest, show, type Manifest } from '../core/manifest';
 import { assemble, MultiActLoop, type ActorBatch, type MacvaeBatch, type SegmentState, type StepResult } from '../core/multiact';
 import { randomSeed } from '../core/rng';
@@ -16,6 +19,7 @@ import { sha256Hex } from '../worker/ortRunner';
 import type { BackendPreference, ModelFile } from '../worker/protocol';
 import type { Viewer } from '../viewer/Viewer';
 import { Autosave } from './autosave';
+import { CleanupControls } from './CleanupControls';
 import { EmbedApi, embedCode } from './embed';
 import { Inspector } from './Inspector';
 import { nowLabel, spanIndexAt, spans, totalFrames, type Span } from './layout';
@@ -60,10 +64,20 @@ interface Alternatives {
 }
 
 const FPS = 20;
+/** localStorage key of the clean-up settings (the timeline's autosave has its own). */
+export const FINISH_KEY = 'multiact-web.finish.v1';
 
 export class App {
   manifest: Manifest | null = null;
-  body: Body | null = null;
+  private bodyValue: Body | null = null;
+  /** Clean-up (motion finishing) settings: display and export only; generation never depends on them. */
+  finish: FinishSettings = { ...DEFAULT_FINISH };
+  /** What finishing did to each step shown (empty while the raw output is shown). */
+  finishReports: StepFinishReport[] = [];
+  private finisher: MotionFinisher | null = null;
+  /** The shown (finished) frames of the timeline's steps, valid up to shownLength values. */
+  private shown = new Float32Array(0);
+  private cleanup: CleanupControls | null = null;
   timeline: Timeline = emptyTimeline('');
   history: History = emptyHistory();
   readonly states = new Map<string, SegmentState>();
@@ -106,6 +120,20 @@ export class App {
   private source: ModelSource | null = null;
   private readonly cleanups: (() => void)[] = [];
 
+  /** The body the motion is shown on; its rest joints and soles drive the finishing pass. */
+  get body(): Body | null { return this.bodyValue; }
+  set body(b: Body | null) {
+    if (b === this.bodyValue) return;
+    this.bodyValue = b;
+    this.finisher = null;
+    try {
+      if (b) this.finisher = new MotionFinisher(finishBodyOf(b));
+    } catch (e) {
+      this.status.warn('Clean-up is off: the body does not fit it', [(e as Error).message]);
+    }
+    if (this.manifest && activeOptions(this.finish) && (this.loop?.results().length ?? 0) > 0) this.rebuildMotion(this.loop!.results().length);
+  }
+
   private url(file: string): string {
     if (this.source) return this.source.resolve(file);
     return new URL(file, new URL(this.opts.bundleUrl, this.win.location.href)).href;
@@ -122,6 +150,8 @@ export class App {
     for (const f of this.cleanups.splice(0)) f();
     this.client?.dispose();
     this.client = null;
+    this.cleanup?.dispose();
+    this.cleanup = null;
     this.loop = null;
     this.manifest = null;
     for (const e of [this.els.palette, this.els.timeline, this.els.inspector, this.els.toolbar, this.els.status]) e.replaceChildren();
@@ -159,6 +189,7 @@ export class App {
     this.timeline = emptyTimeline(m.id);
     this.buildViews(m);
     const problems = this.initialTimeline(m);
+    this.cleanup?.set(this.finish);
     void this.checkBody(m);
     this.startGenerator(m);
     this.render();
@@ -173,6 +204,7 @@ export class App {
           if (r && !r.timeline) { this.embedApi?.post({ type: 'multiact:error', message: r.problems.join('; ') || 'embed: empty link' }); return; }
           const t = r?.timeline ?? this.fromObject(msg.timeline, m);
           if (r?.problems.length) this.embedApi?.post({ type: 'multiact:error', message: r.problems.join('; ') });
+          if (r && !sameSettings(r.finish, this.finish)) this.setFinish(r.finish, false);
           this.edit({ kind: 'replace', timeline: t });
         },
       });
@@ -195,13 +227,23 @@ export class App {
     const hash = this.win.location.hash;
     if (hash && hash !== '#') {
       const r = decodeShareLink(hash, m);
+      this.finish = r.finish;
       if (r.timeline) { this.timeline = r.timeline; return r.problems; }
       return r.problems;
     }
     if (this.opts.embed) return [];
+    const problems: string[] = [];
+    try {
+      const text = this.win.localStorage?.getItem(FINISH_KEY);
+      if (text) {
+        const f = settingsFromUnknown(JSON.parse(text));
+        this.finish = f.settings;
+        problems.push(...f.problems.map((p) => `autosave: ${p}`));
+      }
+    } catch { /* storage unavailable or not JSON: the default clean-up */ }
     const saved = this.autosave.load(m);
-    if (saved) { this.timeline = saved.timeline; return saved.problems; }
-    return [];
+    if (saved) { this.timeline = saved.timeline; return [...problems, ...saved.problems]; }
+    return problems;
   }
 
   private buildViews(m: Manifest): void {
@@ -239,6 +281,8 @@ export class App {
       clear: () => this.edit({ kind: 'replace', timeline: emptyTimeline(m.id) }),
       exportAs: (kind) => void this.exportAs(kind),
     });
+    this.cleanup = new CleanupControls(els.status, 'before', (f) => this.setFinish(f));
+    this.cleanup.set(this.finish);
     this.listen('keydown', (ev) => this.onKey(ev));
     this.listen('resize', () => this.render());
     this.cleanups.push(this.viewer.on('frame', (d) => this.onFrame(d.frame)));
@@ -248,7 +292,7 @@ export class App {
   private async checkBody(m: Manifest): Promise<void> {
     const loaded = await this.opts.body.catch(() => null);
     if (!loaded) return; // the page already said why
-    this.body = loaded.body;
+    if (!this.bodyValue) this.body = loaded.body; // (a user's SMPL-H body, set meanwhile, stays)
     const { bytes } = loaded;
     const mb = m.body;
     if (!mb) return; // body-null bundle (official): the user brings SMPL-H, the CC0 body stands in
@@ -313,11 +357,11 @@ export class App {
       reset: (keep) => this.rebuildMotion(keep),
       step: (i, r, seg) => {
         // While an imported file or an alternative take is shown, the motion is rebuilt afterwards.
-        if (!this.imported && this.alternatives?.previewing == null) this.viewer.appendFrames(concatStep(r));
+        const note = this.imported || this.alternatives?.previewing != null ? this.finishStep(i, false) : this.finishStep(i, true);
         this.stepTimes.push(r.ms);
         performance.mark(`app:step${i}`);
         const total = this.timeline.segments.length;
-        this.status.info(`Generated ${i + 1}/${total}: ${seg.label} (${r.transLen}+${r.currLen} frames) in ${r.ms.toFixed(0)} ms.`);
+        this.status.info(`Generated ${i + 1}/${total}: ${seg.label} (${r.transLen}+${r.currLen} frames) in ${r.ms.toFixed(0)} ms${note ? `; clean-up: ${note}` : ''}.`);
         this.embedApi?.post({ type: 'multiact:stepDone', index: i, total, frames: this.viewer.numFrames });
         this.render();
       },
@@ -356,7 +400,7 @@ export class App {
     if (this.imported) return;
     const results = (this.loop?.results() ?? []).slice(0, keep);
     if (extra) results.push(extra);
-    const frames = assemble(results);
+    const frames = this.shownFrames(results, extra === undefined);
     const n = frames.length / 315;
     if (n === 0) { this.viewer.clearMotion(); return; }
     const playing = this.viewer.playing || this.viewer.numFrames === 0;
@@ -384,7 +428,7 @@ export class App {
     if (this.alternatives) { this.alternatives = null; }
     if (!this.opts.embed) this.autosave.save(t);
     // A share link in the address bar follows the edits, so a reload never brings back an old one.
-    if (this.win.location.hash.startsWith('#v')) this.win.history.replaceState(null, '', encodeShareLink(t));
+    if (this.win.location.hash.startsWith('#v')) this.win.history.replaceState(null, '', encodeShareLink(t, this.finish));
     this.loop?.setTimeline(t);
     this.render();
   }
@@ -444,7 +488,7 @@ export class App {
 
   shareUrl(): string {
     const u = new URL(this.win.location.href);
-    u.hash = encodeShareLink(this.timeline);
+    u.hash = encodeShareLink(this.timeline, this.finish);
     return u.toString();
   }
 
@@ -460,7 +504,7 @@ export class App {
   }
 
   private async copyEmbedCode(): Promise<void> {
-    const code = embedCode(this.win.location.href, encodeShareLink(this.timeline));
+    const code = embedCode(this.win.location.href, encodeShareLink(this.timeline, this.finish));
     try {
       await this.win.navigator.clipboard.writeText(code);
       this.status.info('Embed code copied:', [code]);
@@ -473,14 +517,16 @@ export class App {
     const m = this.manifest;
     if (!m) return;
     const hash = this.win.location.hash;
-    if (!hash || hash === encodeShareLink(this.timeline)) return;
+    if (!hash || hash === encodeShareLink(this.timeline, this.finish)) return;
     const r = decodeShareLink(hash, m);
     if (r.problems.length) this.status.notice('The link could not be used in full', r.problems);
-    if (r.timeline) this.edit({ kind: 'replace', timeline: r.timeline });
+    if (!sameSettings(r.finish, this.finish)) this.setFinish(r.finish, false);
+    if (r.timeline && encodeShareLink(r.timeline) !== encodeShareLink(this.timeline)) this.edit({ kind: 'replace', timeline: r.timeline });
   }
 
   private async exportAs(kind: 'glb' | 'bvh' | 'npz'): Promise<void> {
-    const frames = assemble(this.loop?.results() ?? []);
+    // the motion as shown: finished unless "as generated" (or every clean-up box) is off
+    const frames = this.shownFrames(this.loop?.results() ?? [], false);
     if (frames.length === 0) { this.status.warn('Nothing to export yet', ['Generate at least one step first.']); return; }
     try {
       const { exportMotion } = await import('./exportMotion');
@@ -513,6 +559,69 @@ export class App {
     }
   }
 
+  /**
+   * Finishes step i (the earlier ones are finished already) and, when `show`, appends its frames
+   * to the viewer. Returns what finishing changed in it worth saying ('' for nothing).
+   */
+  private finishStep(i: number, show: boolean): string {
+    const results = (this.loop?.results() ?? []).slice(0, i + 1);
+    const r = results[i];
+    const opt = activeOptions(this.finish);
+    if (!opt || !this.finisher || results.length !== i + 1) {
+      this.finishReports.length = Math.min(this.finishReports.length, i);
+      if (show) this.viewer.appendFrames(concatStep(r));
+      return '';
+    }
+    const raw = assemble(results);
+    if (this.shown.length < raw.length) {
+      const grown = new Float32Array(Math.max(raw.length, 2 * this.shown.length));
+      grown.set(this.shown);
+      this.shown = grown;
+    }
+    this.finishReports = this.finisher.finish(raw, stepsOf(results), opt, this.shown, i);
+    const start = raw.length - (r.transition.length + r.action.length);
+    if (show) this.viewer.appendFrames(this.shown.slice(start, raw.length));
+    return describeReport(this.finishReports[i]).join(', ');
+  }
+
+  /** The frames to show (and export) for step results: finished, or raw "as generated". */
+  private shownFrames(results: readonly StepResult[], keepReports: boolean): Float32Array {
+    const raw = assemble(results);
+    const opt = activeOptions(this.finish);
+    if (!opt || !this.finisher || raw.length === 0) {
+      if (keepReports) this.finishReports = [];
+      return raw;
+    }
+    const out = new Float32Array(raw.length);
+    // a fresh pass (from step 0): the finisher's carried state then matches these results
+    this.finisher.invalidate();
+    const reports = this.finisher.finish(raw, stepsOf(results), opt, out, 0);
+    if (keepReports) {
+      this.finishReports = reports;
+      if (this.shown.length < out.length) this.shown = new Float32Array(out.length);
+      this.shown.set(out);
+    } else {
+      this.finisher.invalidate(); // (an export or preview pass: the next step re-finishes from 0)
+    }
+    return out;
+  }
+
+  /** Changes the clean-up settings: re-finishes what is shown (never regenerates). */
+  setFinish(f: FinishSettings, save = true): void {
+    if (sameSettings(f, this.finish)) return;
+    this.finish = { ...f };
+    this.cleanup?.set(this.finish);
+    if (save && !this.opts.embed) {
+      try { this.win.localStorage?.setItem(FINISH_KEY, JSON.stringify(this.finish)); } catch { /* storage unavailable */ }
+    }
+    if (this.win.location.hash.startsWith('#v')) this.win.history.replaceState(null, '', encodeShareLink(this.timeline, this.finish));
+    if (!this.imported && this.alternatives?.previewing == null) this.rebuildMotion(this.loop?.results().length ?? 0);
+    const on = activeOptions(this.finish);
+    this.status.info(on ? `Clean-up: ${[on.seams && 'seams', on.ground && 'ground', on.feet && 'feet'].filter(Boolean).join(', ')} (display and export only; the motion is not regenerated).`
+      : 'Showing the motion as generated (no clean-up).');
+    this.render();
+  }
+
   render(): void {
     const m = this.manifest;
     if (!m || !this.view) return;
@@ -526,6 +635,9 @@ export class App {
     const i = this.timeline.segments.findIndex((s) => s.id === this.selection);
     const seg = i >= 0 ? this.timeline.segments[i] : null;
     this.inspector?.show(seg, i, i > 0 ? this.timeline.segments[i - 1].label : null, seg ? this.states.get(seg.id) : undefined, modelOf(m, 'actor') !== undefined);
+    const fr = i >= 0 ? this.finishReports[i] : undefined;
+    this.inspector?.showFinish(!seg ? '' : activeOptions(this.finish) === null ? 'Clean-up: off (shown as generated).'
+      : fr ? `Clean-up: ${describeReport(fr, true).join(' \u00b7 ')}.` : '');
     const a = this.alternatives;
     this.inspector?.showAlternatives(a && a.segmentId === seg?.id ? a.results?.map((r) => r.seed) ?? null : null,
       a !== null && a.results === null, a?.previewing ?? null);

@@ -25,6 +25,7 @@ export class Inspector {
   private readonly transDefault: HTMLInputElement;
   private readonly seed: HTMLElement;
   private readonly alts: HTMLElement;
+  private readonly finish: HTMLElement;
   private readonly buttons: Record<'resample' | 'alternatives' | 'remove', HTMLButtonElement>;
   private seg: Segment | null = null;
   private readonly help: HTMLElement;
@@ -66,11 +67,12 @@ export class Inspector {
     };
     row.append(this.buttons.resample, this.buttons.alternatives, this.buttons.remove);
     this.alts = el('div', 'insp-alts-list');
+    this.finish = el('p', 'insp-finish');
     const transWrap = el('span', 'insp-inline');
     transWrap.append(this.transition, defLabel);
     this.root.append(this.title, this.note);
     if (m.styles.length > 1) this.root.append(field('Style', this.style));
-    this.root.append(field('Action frames', this.duration), field('Transition frames', transWrap), field('Seed', this.seed), row, this.alts);
+    this.root.append(field('Action frames', this.duration), field('Transition frames', transWrap), field('Seed', this.seed), row, this.alts, this.finish);
     this.help = el('div', 'insp-help');
     const h = el('h2', 'side-title');
     h.textContent = 'Chip';
@@ -149,6 +151,12 @@ export class Inspector {
     this.transDefault.checked = seg.transition === undefined;
     this.seed.textContent = String(seg.seed);
     this.buttons.alternatives.disabled = state !== 'ready' && state !== 'error';
+  }
+
+  /** What clean-up (motion finishing) did to the selected step, as text ('' for nothing to say). */
+  showFinish(text: string): void {
+    this.finish.textContent = text;
+    this.finish.hidden = text === '';
   }
 
   /** Lists generated alternatives (their seeds) with preview / keep buttons. */

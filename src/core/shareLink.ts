@@ -10,14 +10,19 @@
  *   varint n   chips, then per chip:
  *     varint label index (< L), varint style (0 = default, k + 1 = table[k]),
  *     varint duration, varint transition (0 = label default, t + 1 = override t), varint seed
+ *   optional fields after the chips, each: u8 tag, varint field version, then the field:
+ *     tag 1 "clean-up" (motion finishing, core/finish/options.ts), version 1: varint bits
+ *       (1 seams, 2 ground, 4 feet, 8 "as generated"); a link without it means all clean-up on
  *   u16 little-endian check: FNV-1a of all bytes before it, folded to 16 bits
  *
  * `decodeShareLink` is total: it never throws. Malformed, truncated, oversized or corrupted input,
  * unknown labels or models and out-of-range numbers give a list of plain-text problems (what was
- * dropped or changed), and the timeline keeps every chip it could read.
+ * dropped or changed), and the timeline keeps every chip it could read. A malformed clean-up field
+ * (unknown version or bits, cut short) is reported and read as the default; the chips stay.
  */
 import { show, type Manifest } from './manifest';
 import { reconcile, type RawSegment, type Timeline, MAX_SEGMENTS } from './timeline';
+import { DEFAULT_FINISH, FINISH_FIELD_VERSION, finishBits, settingsFromBits, type FinishSettings } from './finish/options';
 
 export const LINK_PREFIX = '#v1.';
 /** Longest fragment read; longer ones are cut (and said so). */
@@ -113,8 +118,14 @@ class Reader {
   }
 }
 
-/** Encodes a timeline as a URL fragment `#v1.<base64url>`. */
-export function encodeShareLink(t: Timeline): string {
+/** Tag of the clean-up field after the chips. */
+const FIELD_FINISH = 1;
+
+/**
+ * Encodes a timeline as a URL fragment `#v1.<base64url>`, with the clean-up settings when given
+ * (without them the link reads as all clean-up on).
+ */
+export function encodeShareLink(t: Timeline, finish?: FinishSettings): string {
   const labels: string[] = [];
   const styles: string[] = [];
   const idx = (list: string[], s: string) => {
@@ -138,6 +149,11 @@ export function encodeShareLink(t: Timeline): string {
     w.varint(s.transition === undefined ? 0 : s.transition + 1);
     w.varint(s.seed);
   }
+  if (finish) {
+    w.bytes.push(FIELD_FINISH);
+    w.varint(FINISH_FIELD_VERSION);
+    w.varint(finishBits(finish));
+  }
   const bytes = Uint8Array.from([...w.bytes, 0, 0]);
   const c = check16(bytes, bytes.length - 2);
   bytes[bytes.length - 2] = c & 0xff;
@@ -149,6 +165,8 @@ export interface RawLink {
   modelId?: string;
   segments: RawSegment[];
   problems: string[];
+  /** The clean-up settings the link holds (absent: the link has none). */
+  finish?: FinishSettings;
 }
 
 /** The fragment part of a URL or fragment string ('' when none). */
@@ -187,6 +205,7 @@ export function decodeRaw(urlOrHash: unknown): RawLink {
     if (!checkOk) problems.push('share link: the link is damaged or cut short (its check does not match); kept what could be read');
     let stage = 'header';
     let modelId: string | undefined;
+    let finish: FinishSettings | undefined;
     try {
       const ver = r.u8();
       if (ver !== 1) return { segments, problems: [...problems, `share link: payload version ${ver} is not 1`] };
@@ -216,28 +235,56 @@ export function decodeRaw(urlOrHash: unknown): RawLink {
         const style: unknown = si === 0 ? undefined : si - 1 < styles.length ? styles[si - 1] : `#${si > 1e9 ? '?' : si} (not in the style table)`;
         segments.push({ label, style, duration, transition: tr === 0 ? undefined : tr - 1, seed });
       }
-      if (r.pos < r.end && checkOk) problems.push(`share link: ${r.end - r.pos} unexpected bytes after the chips were ignored`);
+      stage = 'fields after the chips';
+      finish = readFields(r, checkOk, problems);
     } catch (e) {
       if (!(e instanceof Truncated)) throw e;
       problems.push(`share link: cut short while reading the ${stage}; kept ${segments.length} chip(s)`);
     }
-    return { modelId, segments, problems };
+    return finish ? { modelId, segments, problems, finish } : { modelId, segments, problems };
   } catch (e) {
     return { segments, problems: [...problems, `share link: could not be read (${show((e as Error)?.message ?? e, 80)})`] };
   }
+}
+
+/** Reads the optional fields after the chips (Truncated propagates). Returns the clean-up settings found. */
+function readFields(r: Reader, checkOk: boolean, problems: string[]): FinishSettings | undefined {
+  let finish: FinishSettings | undefined;
+  while (r.pos < r.end) {
+    const at = r.pos;
+    const tag = r.u8();
+    if (tag !== FIELD_FINISH || !checkOk) {
+      if (checkOk) problems.push(`share link: ${r.end - at} unexpected bytes after the chips were ignored (field tag ${tag} is unknown to this page)`);
+      else problems.push(`share link: ${r.end - at} unexpected bytes after the chips were ignored`);
+      r.pos = r.end;
+      break;
+    }
+    const version = r.varint();
+    const bits = r.varint();
+    if (version !== FINISH_FIELD_VERSION) {
+      problems.push(`share link: clean-up field version ${version > 1e9 ? 'too large' : version} is not ${FINISH_FIELD_VERSION}; used the default clean-up (all on)`);
+      finish = { ...DEFAULT_FINISH };
+      continue;
+    }
+    const res = settingsFromBits(bits);
+    if (res.problem) problems.push(`share link: ${res.problem}`);
+    finish = res.settings;
+  }
+  return finish;
 }
 
 /**
  * Decodes a share link for a manifest. Never throws. `timeline` is null when the fragment holds
  * no link at all (then `problems` says why, or is empty for a URL without a fragment).
  */
-export function decodeShareLink(urlOrHash: unknown, m: Manifest): { timeline: Timeline | null; problems: string[] } {
+export function decodeShareLink(urlOrHash: unknown, m: Manifest): { timeline: Timeline | null; problems: string[]; finish: FinishSettings } {
   const raw = decodeRaw(urlOrHash);
-  if (raw.modelId === undefined && raw.segments.length === 0) return { timeline: null, problems: raw.problems };
+  const finish = raw.finish ?? { ...DEFAULT_FINISH };
+  if (raw.modelId === undefined && raw.segments.length === 0) return { timeline: null, problems: raw.problems, finish };
   try {
     const r = reconcile(raw.segments, m, raw.modelId);
-    return { timeline: r.timeline, problems: [...raw.problems, ...r.problems.map((p) => `share link: ${p}`)] };
+    return { timeline: r.timeline, problems: [...raw.problems, ...r.problems.map((p) => `share link: ${p}`)], finish };
   } catch (e) {
-    return { timeline: null, problems: [...raw.problems, `share link: could not be read (${show((e as Error)?.message ?? e, 80)})`] };
+    return { timeline: null, problems: [...raw.problems, `share link: could not be read (${show((e as Error)?.message ?? e, 80)})`], finish };
   }
 }

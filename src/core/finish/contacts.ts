@@ -14,8 +14,9 @@
  * - Foot locking (per foot, on the ankle, after re-grounding): contact starts when the ankle's sole
  *   is below CONTACT_ON_HEIGHT (5 cm) and it moves slower than CONTACT_ON_SPEED (0.25 m/s); it
  *   ends when the sole rises above CONTACT_OFF_HEIGHT (7 cm) or the speed exceeds CONTACT_OFF_SPEED
- *   (0.40 m/s) (hysteresis), or when the generated ankle drifts LOCK_RELEASE_DIST (12 cm) away from
- *   its pin.
+ *   (0.40 m/s) (hysteresis). While in contact the pin stays within LOCK_LEASH (10 cm) of the
+ *   generated ankle: a foot the model drags further (the whole body skating) is pulled along at the
+ *   generated speed once the leash is taut, never snapped back.
  * Speeds are horizontal, central differences over neighbouring frames (one-sided at the ends of a
  * step; the frame before a step comes from the previous one), in m/s at `fps`.
  */
@@ -27,7 +28,7 @@ export const CONTACT_ON_HEIGHT = 0.05;
 export const CONTACT_OFF_HEIGHT = 0.07;
 export const CONTACT_ON_SPEED = 0.25;
 export const CONTACT_OFF_SPEED = 0.4;
-export const LOCK_RELEASE_DIST = 0.12;
+export const LOCK_LEASH = 0.1;
 
 export const LEFT_HIP = 1, RIGHT_HIP = 2, LEFT_KNEE = 4, RIGHT_KNEE = 5;
 export const LEFT_ANKLE = 7, RIGHT_ANKLE = 8, LEFT_BALL = 10, RIGHT_BALL = 11;

@@ -13,8 +13,8 @@
  *            the lift moves from the previous step's (position and velocity) to -g_k with the same
  *            quintic over N frames: no vertical jump between steps.
  * 3. feet    (contacts.ts + twoBoneIK.ts): each foot in contact (hysteresis on the ankle) is pinned
- *            where the contact began (horizontally; its sole kept at or above the floor), with a
- *            weight that blends in over FOOT_BLEND_IN and out over FOOT_BLEND_OUT frames.
+ *            where the contact began (horizontally, on a LOCK_LEASH; its sole kept at or above the
+ *            floor), with a weight that blends in over FOOT_BLEND_IN and out over FOOT_BLEND_OUT frames.
  * Stages 1 and 2 see the pre-IK frames of step k-1 (the seam is inertialized on the seamed stream,
  * the lift is added on top), so each stage's state carries over exactly. Every stage uses only frames
  * up to the end of the current step: finishing step k needs steps < k finished, not steps > k, so
@@ -26,7 +26,7 @@
 import { FRAME_DIM, TRANS_OFFSET } from '../frame';
 import { forwardKinematics } from '../kinematics';
 import { NUM_JOINTS, PARENTS, assertSmplhParents } from '../skeleton';
-import { FOOT_JOINTS, LEG_SLOTS, LOCK_RELEASE_DIST, estimateGround, footSpeeds, legForwardKinematics, nextContact, soleOffsets } from './contacts';
+import { FOOT_JOINTS, LEG_SLOTS, LOCK_LEASH, estimateGround, footSpeeds, legForwardKinematics, nextContact, soleOffsets } from './contacts';
 import { DECAY_SIZE, SEAM_PARAMS_SIZE, applySeam, decayAt, seamFrames, seamParams, settleFrames, writeDecay } from './inertialize';
 import type { FinishOptions } from './options';
 import { solveLegIK } from './twoBoneIK';
@@ -246,8 +246,11 @@ export class MotionFinisher {
           const b = so + S_FOOT + 4 * side, a3 = 3 * (7 + side);
           const ax = P[a3], ay = P[a3 + 1], az = P[a3 + 2];
           const prev = st[b] === 1;
-          let c = nextContact(prev, az - this.sole[side], V[i * 4 + side]);
-          if (c && prev && Math.hypot(ax - st[b + 2], ay - st[b + 3]) > LOCK_RELEASE_DIST) c = false;
+          const c = nextContact(prev, az - this.sole[side], V[i * 4 + side]);
+          if (c && prev) {
+            const d = Math.hypot(st[b + 2] - ax, st[b + 3] - ay);
+            if (d > LOCK_LEASH) { st[b + 2] = ax + (LOCK_LEASH / d) * (st[b + 2] - ax); st[b + 3] = ay + (LOCK_LEASH / d) * (st[b + 3] - ay); }
+          }
           let w = st[b + 1];
           if (c && !prev) {
             // the pin starts where the foot is shown now (continuous when a blend-out is still running)

@@ -6,6 +6,7 @@ import {
 import { applyEdit, emptyTimeline, maxDuration, MIN_DURATION, MAX_TRANSITION, type Segment, type Timeline } from '../../../src/core/timeline';
 import { validateManifest } from '../../../src/core/manifest';
 import { rawManifest } from './testManifest';
+import { DEFAULT_FINISH, type FinishSettings } from '../../../src/core/finish/options';
 
 const m = validateManifest(rawManifest());
 
@@ -128,10 +129,55 @@ describe('shareLink', () => {
     expect(r.problems.join('\n')).toMatch(/dropped unknown label "run"/);
     expect(decodeShareLink('#v2.AAAA', m).problems[0]).toMatch(/version "2" is not supported/);
     expect(decodeShareLink('#hello', m).problems[0]).toMatch(/not a share link/);
-    expect(decodeShareLink('https://x.org/', m)).toEqual({ timeline: null, problems: [] });
+    expect(decodeShareLink('https://x.org/', m)).toEqual({ timeline: null, problems: [], finish: DEFAULT_FINISH });
     expect(decodeShareLink(`${encodeShareLink(t)}<b>`, m).problems.join('\n')).toMatch(/character "\?" at position/);
     const big = decodeShareLink(LINK_PREFIX + 'A'.repeat(MAX_LINK_CHARS * 2), m);
     expect(big.problems[0]).toMatch(/over the limit of 6000/);
     expect(decodeRaw(42).problems[0]).toMatch(/expected text, got 42/);
+  });
+});
+
+describe('shareLink clean-up field', () => {
+  const t: Timeline = { version: 1, modelId: m.id, segments: [{ id: 's1', label: m.labels[0], style: m.styles[0], duration: 30, seed: 7 }] };
+  const bytesOf = (link: string) => base64urlDecode(link.slice(LINK_PREFIX.length)).bytes;
+  /** A link from payload bytes (check appended). */
+  const linkOf = (payload: number[]) => {
+    let h = 0x811c9dc5;
+    for (const b of payload) h = Math.imul(h ^ b, 0x01000193) >>> 0;
+    const c = ((h >>> 16) ^ h) & 0xffff;
+    return LINK_PREFIX + base64urlEncode(Uint8Array.from([...payload, c & 0xff, c >> 8]));
+  };
+  const chips = () => Array.from(bytesOf(encodeShareLink(t)).subarray(0, -2));
+
+  it('round-trips every combination of the settings', () => {
+    for (let bits = 0; bits < 16; bits++) {
+      const f: FinishSettings = { seams: (bits & 1) > 0, ground: (bits & 2) > 0, feet: (bits & 4) > 0, asGenerated: (bits & 8) > 0 };
+      const r = decodeShareLink(encodeShareLink(t, f), m);
+      expect(r.problems).toEqual([]);
+      expect(r.finish).toEqual(f);
+      expect(r.timeline).toEqual(t);
+    }
+  });
+
+  it('old links (without the field) read as all clean-up on', () => {
+    const r = decodeShareLink(encodeShareLink(t), m);
+    expect(r.problems).toEqual([]);
+    expect(r.finish).toEqual(DEFAULT_FINISH);
+    expect(decodeRaw(encodeShareLink(t)).finish).toBeUndefined();
+  });
+
+  it('malformed values give a clear problem, the default, and the timeline survives', () => {
+    const cases: [number[], RegExp][] = [
+      [[1, 2, 5], /clean-up field version 2 is not 1; used the default clean-up \(all on\)/],
+      [[1, 1, 16], /clean-up value 16 is not a combination of seams\/ground\/feet\/as generated \(0\.\.15\); used the default/],
+      [[1, 1], /cut short while reading the fields after the chips; kept 1 chip/],
+      [[9, 1, 1], /3 unexpected bytes after the chips were ignored \(field tag 9 is unknown to this page\)/],
+    ];
+    for (const [extra, re] of cases) {
+      const r = decodeShareLink(linkOf([...chips(), ...extra]), m);
+      expect(r.timeline).toEqual(t);
+      expect(r.problems.join(' | ')).toMatch(re);
+      expect(r.finish).toEqual(DEFAULT_FINISH);
+    }
   });
 });
