@@ -32,11 +32,11 @@ export function renderMarkdown(rep) {
   const L = [];
   L.push('# Bench: one model step');
   L.push('');
-  L.push(`Bundle \`${rep.bundle_id}\` (${rep.models_dir}), generated ${rep.generated_at} by \`npm run bench\` (and \`python -m export.bench\` for the Python rows and the variants).`);
+  L.push(`Bundle \`${rep.bundle_id}\` (${rep.models_dir}), generated ${rep.generated_at} by \`npm run bench\` (and \`python -m export bench\` for the Python rows and the variants).`);
   const s = rep.step ?? {};
   L.push(`Step: MACVAE prev_len ${s.prev_len}, trans_len ${s.trans_len}, curr_len ${s.curr_len} (the first label's default lengths, the app's prev_len rule); ACTOR length ${s.actor_len}.`);
   L.push(`Machine: ${rep.machine?.cpus} CPUs (${rep.machine?.cpu}), load average ${rep.machine?.loadavg_start?.map((x) => x.toFixed(1)).join('/')} at start, ${rep.machine?.loadavg_end?.map((x) => x.toFixed(1)).join('/')} at end: the CPUs were shared with training jobs, so medians carry their noise; min is the least disturbed run.`);
-  L.push('Variants: `bundle` = the bundle file (what the page loads); `plain` = the same weights exported as the model is (onnx_export); `fast` = export/fast_attention.py (exact: folded two-vector cross-attention, generated frames only); `fast.ort` = + onnxruntime offline graph optimisation (extended); `fast.fp16w` = fp16-stored weights; `fast.int8` = dynamic int8 MatMul weights.');
+  L.push('Variants: `bundle` = the bundle file (what the page loads); `plain` = the same weights exported as the model is (onnx_export); `fast` = export/onnx/fast_attention.py (exact: folded two-vector cross-attention, generated frames only); `fast.ort` = + onnxruntime offline graph optimisation (extended); `fast.fp16w` = fp16-stored weights; `fast.int8` = dynamic int8 MatMul weights.');
   L.push('');
   // targets
   const chromeDef = (v) => find(rows, { runtime: 'ort-web-wasm-chromium', model: 'macvae', batch: 1, variant: v, page_default: true });
@@ -64,7 +64,7 @@ export function renderMarkdown(rep) {
     const a = ch(base), b = ch('fast');
     const fa = rep.flops?.[`macvae.${base}.b1`], fb = rep.flops?.[`macvae.fast.b1`];
     if (a && b && fa && fb) {
-      L.push(`- Exact fast form (export/fast_attention.py): MACVAE step ${f(fa / 1e6, 0)} -> ${f(fb / 1e6, 0)} MFLOP (${f(fa / fb, 2)}x fewer); Chromium 1-thread WASM median ${f(a.median_ms, 1)} -> ${f(b.median_ms, 1)} ms (${f(a.median_ms / b.median_ms, 2)}x), min ${f(a.min_ms, 1)} -> ${f(b.min_ms, 1)} ms.`);
+      L.push(`- Exact fast form (export/onnx/fast_attention.py): MACVAE step ${f(fa / 1e6, 0)} -> ${f(fb / 1e6, 0)} MFLOP (${f(fa / fb, 2)}x fewer); Chromium 1-thread WASM median ${f(a.median_ms, 1)} -> ${f(b.median_ms, 1)} ms (${f(a.median_ms / b.median_ms, 2)}x), min ${f(a.min_ms, 1)} -> ${f(b.min_ms, 1)} ms.`);
       const c = ceilingOf(b, rep);
       if (c) {
         const pct = (100 * fb) / b.min_ms / 1e6 / c;
@@ -74,7 +74,7 @@ export function renderMarkdown(rep) {
     const d1 = find(rows, { runtime: 'ort-web-wasm-chromium', model: 'macvae', batch: 1, variant: 'bundle', threads: 1 });
     const dd = find(rows, { runtime: 'ort-web-wasm-chromium', model: 'macvae', batch: 1, variant: 'bundle', page_default: true });
     if (d1 && dd) L.push(`- Threads: the page default (${dd.threads} WASM threads, cross-origin isolated) ran the bundle step in ${f(dd.median_ms, 1)} ms median vs ${f(d1.median_ms, 1)} ms on 1 thread here: load average ${rep.machine?.loadavg_start?.[0]?.toFixed(1)} at the start. The page takes 1 thread on machines with <= 2 cores (src/worker/generator.worker.ts): under heavy load (average 17) a second thread made the step 4-17x slower, while on a lightly loaded machine it helps a little.`);
-    L.push('- fp16 / int8: judged by the evaluation harness in `python -m export.eval_variants` (reports/variants.md: action FID and top-1 of each ONNX variant against the 95% interval of fp32, same inputs and noise). The page keeps loading fp32: the download target is met with it, and the web parity fixtures pin fp32 outputs. The rows here give their size and speed.');
+    L.push('- fp16 / int8: judged by the evaluation harness in `python -m export variants` (reports/variants.md: action FID and top-1 of each ONNX variant against the 95% interval of fp32, same inputs and noise). The page keeps loading fp32: the download target is met with it, and the web parity fixtures pin fp32 outputs. The rows here give their size and speed.');
     L.push('');
   }
   L.push('## Step times (ms)');
@@ -127,7 +127,7 @@ export function renderMarkdown(rep) {
   if (py) {
     L.push('## PyTorch eager vs onnxruntime (Python)');
     L.push('');
-    L.push(`\`python -m export.bench\` (torch ${py.torch}, onnxruntime ${py.onnxruntime}); weights: macvae ${py.weights?.macvae}, actor ${py.weights?.actor}. Max |output - plain PyTorch| per variant: ${Object.entries(py.parity_vs_plain_torch ?? {}).map(([k, v]) => `${k} ${v.toExponential(1)}`).join(', ')}.`);
+    L.push(`\`python -m export bench\` (torch ${py.torch}, onnxruntime ${py.onnxruntime}); weights: macvae ${py.weights?.macvae}, actor ${py.weights?.actor}. Max |output - plain PyTorch| per variant: ${Object.entries(py.parity_vs_plain_torch ?? {}).map(([k, v]) => `${k} ${v.toExponential(1)}`).join(', ')}.`);
     L.push('');
     L.push('| runtime | model | variant | batch | threads | median | min | max | GFLOP/s |');
     L.push('|---|---|---|---|---|---|---|---|---|');

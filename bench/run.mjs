@@ -5,9 +5,9 @@
  * threads), onnxruntime-node native (1 and 2), onnxruntime-web WASM in headless Chromium on our
  * own cross-origin-isolated bench page (1 thread and the app's default thread count), WebGPU where
  * Chromium offers it. Models: the bundle's files ("bundle", what the page loads) and, where
- * `python -m export.bench` wrote them to export/.cache/bench/<bundle id>/, the same weights exported
+ * `python -m export bench` wrote them to export/.cache/bench/<bundle id>/, the same weights exported
  * plain and fast, and the optimised variants of fast.
- * Also: FLOPs per step (python -m export.flops) and the GFLOP/s achieved vs the measured ceilings
+ * Also: FLOPs per step (python -m export flops) and the GFLOP/s achieved vs the measured ceilings
  * (native sgemm, WASM SIMD128 mul+add), first frame of the built app from a share link, JS bundle
  * bytes, CPU time per frame of FK and the viewer's bone update, peak memory.
  * Prints a table, writes reports/bench.json (keeping its "python" key) and reports/bench.md.
@@ -62,14 +62,14 @@ out.step = stepLengths(manifest);
 
 // FLOPs and the native ceiling (Python)
 {
-  const args = ['-m', 'export.flops', '--step', modelsDir, '--peak', '--json', ...Object.entries(files).flatMap(([k, p]) => ['--file', `${k}=${p}`])];
+  const args = ['-m', 'export', 'flops', '--step', modelsDir, '--peak', '--json', ...Object.entries(files).flatMap(([k, p]) => ['--file', `${k}=${p}`])];
   const r = spawnSync('python', args, { cwd: ROOT, encoding: 'utf8', timeout: 10 * 60e3 });
   if (r.status === 0) {
     const j = JSON.parse(r.stdout.trim().split('\n').pop());
     out.flops = j.step;
     out.ceilings = { native_sgemm_1thread: j.sgemm_1024 };
   } else {
-    out.notes.push(`export.flops failed: ${r.stderr.slice(-300)}`);
+    out.notes.push(`python -m export flops failed: ${r.stderr.slice(-300)}`);
   }
 }
 out.ceilings = { ...(out.ceilings ?? {}), wasm_simd128_node: await measurePeak(), wasm_relaxed_madd_node: await measurePeak({ fma: true }) };

@@ -2,7 +2,7 @@
  * One model step's inputs and its timing loop, shared by the Node bench and the browser page
  * (no Node APIs). The step is the app's: MACVAE with the first label's default transition/action
  * lengths, prev_len = min(action length, W - t - c); ACTOR with that action length (as
- * export/bench.py). Batch items are identical but for the noise.
+ * export/onnx/step.py). Batch items are identical but for the noise.
  */
 
 export function stepLengths(manifest) {

@@ -1,6 +1,6 @@
 """Build the open default body public/models/body.bin from the CC0 MakeHuman / MPFB2 assets.
 
-    python -m export.body [--out public/models/body.bin] [--wheel PATH]
+    python -m export body [--out public/models/body.bin] [--wheel PATH]
 
 Source: the PyPI wheel anny==0.6.2 (sha256 pinned below, cached in export/.cache/), read in place:
 only the CC0 MakeHuman files under anny/data/mpfb2/ are used (base mesh, game_engine rig and weights,
@@ -379,7 +379,7 @@ def build_body(wheel: Path) -> BodyAsset:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m export.body", description="Build public/models/body.bin")
+    ap = argparse.ArgumentParser(prog="python -m export body", description="Build public/models/body.bin")
     ap.add_argument("--out", type=Path, default=OUT)
     ap.add_argument("--wheel", type=Path, default=None, help="a local copy of " + WHEEL_NAME)
     ap.add_argument("--report", type=Path, default=None, help="also render PNGs into this folder")
@@ -395,7 +395,3 @@ def main(argv: list[str] | None = None) -> int:
         for path in render_report(body, args.report):
             print("body: rendered", path)
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

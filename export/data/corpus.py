@@ -1,4 +1,4 @@
-"""Build the training corpus: `python -m export.corpus` (docs/corpus_format.md describes the output).
+"""Build the training corpus: `python -m export corpus` (docs/corpus_format.md describes the output).
 
 Bandai-Namco BVH (30 fps, 22 joints) -> takes of continuous clips -> 20 fps -> our body (retarget)
 -> rest phases labelled `stand` -> left-right mirrored copies -> windows [S_p, T, S_c] and
@@ -18,7 +18,6 @@ import hashlib
 import json
 import math
 import os
-import sys
 import time
 from collections import defaultdict
 from pathlib import Path
@@ -328,7 +327,7 @@ def _dump(path: Path, obj) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m export.corpus", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m export corpus", description=__doc__.splitlines()[0])
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA)
     ap.add_argument("--out", type=Path, default=DEFAULT_OUT)
     ap.add_argument("--body", type=Path, default=DEFAULT_BODY)
@@ -339,7 +338,3 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     build(args.data, args.out, args.body, None if args.no_reports else args.reports, args.jobs)
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,6 +1,6 @@
-"""Load the corpus cache written by `python -m export.corpus` (format: docs/corpus_format.md).
+"""Load the corpus cache written by `python -m export corpus` (format: docs/corpus_format.md).
 
-    from export.corpus_data import load_corpus
+    from export.data.corpus_data import load_corpus
     c = load_corpus()                       # export/.cache/corpus
     for w in c.iter_windows("train"):       # [S_p, T, S_c] windows
         w.motion                            # (L, 315) float32, L = len_p + len_t + len_c <= 120
@@ -147,7 +147,7 @@ class Corpus:
 
 def _read_json(path: Path):
     if not path.exists():
-        raise CorpusError(f"corpus_data: missing {path} (build it with `python -m export.corpus`)")
+        raise CorpusError(f"corpus_data: missing {path} (build it with `python -m export corpus`)")
     return json.loads(path.read_text())
 
 
@@ -155,7 +155,7 @@ def load_corpus(path: str | Path = DEFAULT_PATH, mmap: bool = True) -> Corpus:
     """Read a corpus folder; motion.npy is memory-mapped unless mmap=False."""
     p = Path(path)
     if not (p / "motion.npy").exists():
-        raise CorpusError(f"corpus_data: no motion.npy in {p} (build it with `python -m export.corpus`)")
+        raise CorpusError(f"corpus_data: no motion.npy in {p} (build it with `python -m export corpus`)")
     motion = np.load(p / "motion.npy", mmap_mode="r" if mmap else None)
     if motion.ndim != 2 or motion.shape[1] != FRAME_DIM or motion.dtype != np.float32:
         raise CorpusError(f"corpus_data: {p / 'motion.npy'} must be float32 (F, 315), got {motion.dtype} {motion.shape}")

@@ -1,6 +1,6 @@
 """Look at the retargeting: source skeleton beside our skinned body, a few frames per clip (PNG).
 
-    python -m export.corpus_render CLIP_NAME [CLIP_NAME ...] [--out reports/retarget]
+    python -m export corpus-render CLIP_NAME [CLIP_NAME ...] [--out reports/retarget]
 
 Each PNG: one row of frames, front-ish 3D view (world Z up); the scaled source skeleton (red) is drawn
 0.9 m to the body's right of our body (grey mesh points + blue skeleton); the last panel is a top view of
@@ -108,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
     from ..geometry import frame as frame_mod
     from . import retarget as rt
 
-    ap = argparse.ArgumentParser(prog="python -m export.corpus_render")
+    ap = argparse.ArgumentParser(prog="python -m export corpus-render", description=__doc__.splitlines()[0])
     ap.add_argument("clips", nargs="+")
     ap.add_argument("--out", type=Path, default=Path("reports/retarget"))
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA)
@@ -136,7 +136,3 @@ def main(argv: list[str] | None = None) -> int:
         out = render_clip(name, frames, res.source, body, args.out / f"{name}.png", picks)
         print(out)
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

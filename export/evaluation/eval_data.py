@@ -1,8 +1,8 @@
 """Evaluation data: the real windows and action segments of each split, and joint positions of any
 motion by forward kinematics of our body (the 22 body joints).
 
-`EvalData` is what the recognizer training and `python -m export.evaluate` read; `load_eval_data` builds
-it from the corpus cache (export/corpus_data.py, docs/corpus_format.md). Tests build it directly.
+`EvalData` is what the recognizer training and `python -m export evaluate` read; `load_eval_data` builds
+it from the corpus cache (export/data/corpus_data.py, docs/corpus_format.md). Tests build it directly.
 """
 
 from __future__ import annotations
@@ -144,7 +144,7 @@ SEGMENT_MAX = 160  # frames kept of a long segment (centre crop); recognizer cro
 
 def load_eval_data(corpus: str | Path | None = None, body: str | Path | None = None,
                    segment_max: int = SEGMENT_MAX) -> EvalData:
-    """Build EvalData from the corpus cache (export.corpus_data) and the body asset. Windows: real
+    """Build EvalData from the corpus cache (export.data.corpus_data) and the body asset. Windows: real
     clips only (mirrored copies are never evaluated); segments: real and mirrored, loaded lazily."""
     from ..body import asset as bodyasset
     from ..data import corpus_data

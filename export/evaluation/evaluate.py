@@ -1,10 +1,10 @@
 """The evaluation harness (DESIGN §7), like the paper, on the TEST split (real clips only).
 
-    python -m export.evaluate [--quick] [--corpus DIR] [--runs runs] [--out reports]
+    python -m export evaluate [--quick] [--corpus DIR] [--runs runs] [--out reports]
 
 Writes reports/eval.json (every metric a [mean, low, high] triple over repetitions, 95% t-interval;
 keys action.<method>.<metric>, transition.<method>.<metric>, long_term.<method>.<metric> = per-step
-lists), reports/eval.md and reports/eval/*.png (export/eval_report.py).
+lists), reports/eval.md and reports/eval/*.png (export/evaluation/report.py).
 
 Sections:
 - action: S_c of real train/test windows (reference rows), MACVAE's S_c given the real S_p of test
@@ -291,7 +291,7 @@ def main(argv: list[str] | None = None) -> None:
     from ..models import load_checkpoint
     from .recognizer import load_recognizer
 
-    ap = argparse.ArgumentParser(description="Evaluate MultiAct Web models like the paper.")
+    ap = argparse.ArgumentParser(prog="python -m export evaluate", description="Evaluate MultiAct Web models like the paper.")
     ap.add_argument("--quick", action="store_true", help="2 repetitions, few windows, 4 long-term steps")
     ap.add_argument("--corpus", default=None)
     ap.add_argument("--runs", default="runs")
@@ -327,7 +327,3 @@ def main(argv: list[str] | None = None) -> None:
     write_report(res, out)
     for c in res["checks"].values():
         print(("PASS" if c["pass"] else "FAIL" if c["pass"] is not None else "N/A "), c["text"], c["value"], c["threshold"])
-
-
-if __name__ == "__main__":
-    main()

@@ -1,6 +1,6 @@
 """Per-joint local rotation angles (deg) of real windows, MACVAE reconstructions and rollouts.
 
-    python -m export.joint_angles --macvae runs/macvae/ckpt.pt --actor runs/actor/ckpt.pt
+    python -m export joint-angles --macvae runs/macvae/ckpt.pt --actor runs/actor/ckpt.pt
 
 A diagnostic, not a metric: the recognizer and the FIDs see joint positions only, and a pair of
 opposite twists about a bone's own axis on two chained joints (e.g. spine1 and spine2 each turned
@@ -36,7 +36,7 @@ def _row(name: str, a: np.ndarray) -> str:
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m export.joint_angles", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m export joint-angles", description=__doc__.split("\n")[0])
     ap.add_argument("--macvae", required=True)
     ap.add_argument("--actor", required=True)
     ap.add_argument("--windows", type=int, default=64, help="val windows to reconstruct")
@@ -66,7 +66,3 @@ def main(argv=None) -> None:
     for name, f in (("real val windows [T, S_c]", real), ("MACVAE reconstruction (posterior mean)", recon),
                     ("rollout step 1 (ACTOR)", first), ("rollout steps 2-5 (MACVAE)", later)):
         print(_row(name, angles(f)))
-
-
-if __name__ == "__main__":
-    main()

@@ -142,7 +142,3 @@ def main(argv: list[str] | None = None) -> None:
                "config": dataclasses.asdict(cfg), "threads": args.threads}
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     log(f"recognizer: val acc {val_acc:.4f} test acc {test_acc:.4f} training {minutes:.1f} min -> {out / 'recognizer.pt'}")
-
-
-if __name__ == "__main__":
-    main()

@@ -1,13 +1,13 @@
 """fp16 / int8 variants of a bundle's ONNX files, kept only where the evaluation harness says so (issue #7).
 
-    python -m export.eval_variants [--bundle public/models] [--corpus DIR] [--runs runs] [--reps 5]
+    python -m export variants [--bundle public/models] [--corpus DIR] [--runs runs] [--reps 5]
         [--quick] [--out reports] [--cache export/.cache/variants]
 
-For macvae.onnx and actor.onnx of the bundle, export/optimize.py makes the fp16 (`fp16w`: float16
+For macvae.onnx and actor.onnx of the bundle, export/onnx/optimize.py makes the fp16 (`fp16w`: float16
 weights behind a Cast) and int8 (`int8`: dynamic MatMul/Gemm quantisation) variants into the cache
 folder; then fp32 (the bundle file itself), fp16 and int8 run through onnxruntime (CPU, 1 thread) on
 the same inputs and the same standard-normal noise, and their generated S_c get the action metrics of
-export/evaluate.py's action section (same recognizer, same features, same capped sampling):
+export/evaluation/evaluate.py's action section (same recognizer, same features, same capped sampling):
 - macvae: the real test windows' S_p, prepared by rollout.macvae_step exactly as for the PyTorch model
   (last frames that fit, face-front/zero canonicalization per the model config, left-aligned, zero
   padding, prev_len / trans_len / curr_len / action / style ids of the window), via
@@ -48,7 +48,7 @@ from .recognizer import load_recognizer
 from .settings import capped
 
 MODELS = ("macvae", "actor")
-VARIANTS = {"fp16": "fp16w", "int8": "int8"}  # our name -> export/optimize.py variant
+VARIANTS = {"fp16": "fp16w", "int8": "int8"}  # our name -> export/onnx/optimize.py variant
 METRICS = ("fid_test", "fid_train", "top1")
 RULE = ("kept iff mean fid_test lies in fp32's 95% fid_test interval [low, high] and mean top1 lies in "
         "fp32's 95% top1 interval (closed intervals, Student-t over repetitions)")
@@ -228,7 +228,7 @@ def write_reports(res: dict, out: str | Path, command: str) -> tuple[Path, Path]
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m export.eval_variants", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m export variants", description=__doc__.split("\n")[0])
     ap.add_argument("--bundle", default="public/models")
     ap.add_argument("--corpus", default=None)
     ap.add_argument("--runs", default="runs", help="the recognizer is runs/recognizer/recognizer.pt (as evaluate)")
@@ -246,14 +246,10 @@ def main(argv: list[str] | None = None) -> None:
     recognizer, _ = load_recognizer(Path(args.runs) / "recognizer" / "recognizer.pt")
     data = load_eval_data(args.corpus)
     res = run_bundle(args.bundle, data, recognizer, settings, args.cache)
-    cmd = "python -m export.eval_variants " + " ".join(argv if argv is not None else __import__("sys").argv[1:])
+    cmd = "python -m export variants " + " ".join(argv if argv is not None else __import__("sys").argv[1:])
     jp, mp = write_reports(res, args.out, cmd.strip())
     for kind in MODELS:
         for n, row in res.get(kind, {}).items():
             print(f"{kind:6s} {n:5s} {row['bytes']:9d} B  fid_test {_fmt(row['fid_test'], 2)}  "
                   f"top1 {_fmt(row['top1'], 3)}  dev {row['max_abs_dev']:.2e}  {'KEPT' if row['kept'] else 'dropped'}")
     print(f"variants: wrote {jp} and {mp} in {res['meta']['seconds']:.0f}s")
-
-
-if __name__ == "__main__":
-    main()

@@ -1,6 +1,6 @@
 """Convert the official MultiAct checkpoint into a model folder the page opens.
 
-    python -m export.official.convert --ckpt last.pkl --release <MultiAct_RELEASE> --out <folder>
+    python -m export official convert --ckpt last.pkl --release <MultiAct_RELEASE> --out <folder>
         [--smplh SMPLH_MALE.npz] [--body public/models/body.bin]
         [--infer-shapes --nhead N]   (reduced synthetic checkpoints only)
 
@@ -99,7 +99,8 @@ def convert(ckpt: Path, release: Path, out: Path, smplh: Path | None = None, bod
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description="Convert the official MultiAct last.pkl to macvae.onnx + manifest.json")
+    ap = argparse.ArgumentParser(prog="python -m export official convert",
+                                 description="Convert the official MultiAct last.pkl to macvae.onnx + manifest.json")
     ap.add_argument("--ckpt", type=Path, required=True, help="last.pkl from the official README's download")
     ap.add_argument("--release", type=Path, required=True, help="root of a MultiAct_RELEASE checkout")
     ap.add_argument("--out", type=Path, required=True, help="model folder to write")
@@ -113,7 +114,3 @@ def main(argv: list[str] | None = None) -> None:
         convert(args.ckpt, args.release, args.out, args.smplh, args.body, args.infer_shapes, args.nhead, args.tol)
     except (checkpoint.CheckpointError, babel.ReleaseError, ValueError) as e:
         sys.exit(str(e))
-
-
-if __name__ == "__main__":
-    main()

@@ -1,6 +1,6 @@
 """Writes the TypeScript parity fixture for a converted official model.
 
-    python -m export.official.fixture        (writes tests/fixtures/official/{macvae.onnx,manifest.json}
+    python -m export official fixture        (writes tests/fixtures/official/{macvae.onnx,manifest.json}
                                              and tests/fixtures/official_step.json)
 
 The model is a tiny synthetic checkpoint in the official layout (random weights, reduced width and
@@ -12,6 +12,7 @@ the replica's official-style forward (frames after that are zero).
 
 from __future__ import annotations
 
+import argparse
 import json
 import tempfile
 from pathlib import Path
@@ -75,7 +76,10 @@ def write(out_dir: Path = REPO / "tests" / "fixtures") -> dict:
     return doc
 
 
-if __name__ == "__main__":
-    d = write()
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m export official fixture", description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=REPO / "tests" / "fixtures",
+                    help="writes <out>/official/{macvae.onnx,manifest.json} and <out>/official_step.json")
+    d = write(ap.parse_args(argv).out)
     print(f"fixture: official_step.json written; onnxruntime vs replica max |diff| = "
           f"{d['onnxruntime_python_max_abs_diff']:.3g}")

@@ -7,7 +7,7 @@ of replica.py, so a test comparing the two catches a wrong name or shape. Only w
 config parametrises may shrink (embed_dim, nhead, layers, FF, label count); the window (120),
 the 119 layered tables, 52 joints, axis-angle input and 6D output stay fixed.
 
-Usage: python -m export.official.synthetic --out DIR [--small]   (writes DIR/last.pkl, DIR/release/)
+Usage: python -m export official synthetic --out DIR [--small]   (writes DIR/last.pkl, DIR/release/)
 """
 
 from __future__ import annotations
@@ -173,15 +173,11 @@ def write_all(out: Path, small: bool = True, seed: int = 0) -> tuple[Path, Path,
     return ckpt, out / "release", cfg
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m export official synthetic", description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--small", action="store_true", help="reduced width/depth (same key names)")
     ap.add_argument("--seed", type=int, default=0)
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     ckpt, release, cfg = write_all(args.out, args.small, args.seed)
     print(f"synthetic: wrote {ckpt} and {release} ({cfg})")
-
-
-if __name__ == "__main__":
-    main()

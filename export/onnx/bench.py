@@ -1,6 +1,6 @@
 """PyTorch eager vs onnxruntime (Python) for one model step, and the graph variants the web bench times.
 
-    python -m export.bench [--models public/models] [--reps 20] [--quick]
+    python -m export bench [--models public/models] [--reps 20] [--quick]
 
 The step is what the app runs: MACVAE with the first label's default transition/action lengths and
 prev_len = min(its action length, W - t - c) (the app's rule), batch 1 and 4; ACTOR with that action
@@ -10,8 +10,8 @@ PyTorch needs weights: the checkpoint named by --macvae-ckpt / --actor-ckpt (def
 runs/<kind>/ckpt.pt when its config equals the manifest's), else the manifest's architecture with
 random weights (the timing does not depend on the values; the JSON says which was used).
 Variants written to export/.cache/bench/<bundle id>/ (read by `npm run bench` too):
-  <kind>.plain.onnx (onnx_export of the model as is), <kind>.fast.onnx (export/fast_attention.py),
-  <kind>.fast.<v>.onnx for v in export/optimize.py; "bundle" rows time the bundle's own file.
+  <kind>.plain.onnx (onnx_export of the model as is), <kind>.fast.onnx (export/onnx/fast_attention.py),
+  <kind>.fast.<v>.onnx for v in export/onnx/optimize.py; "bundle" rows time the bundle's own file.
 Prints a table; writes the rows under "python" in reports/bench.json (other keys are kept).
 """
 
@@ -46,7 +46,7 @@ def torch_model(manifest: dict, kind: str, ckpt: str | None):
             model.load_state_dict(state["model"])
             return model.eval(), f"checkpoint {path}"
         if ckpt:
-            raise SystemExit(f"export.bench: {ckpt} has another config than the manifest's {kind} model")
+            raise SystemExit(f"export.onnx.bench: {ckpt} has another config than the manifest's {kind} model")
     torch.manual_seed(0)
     return model, "random (manifest architecture)"
 
@@ -91,7 +91,7 @@ def build_variants(models_dir: str, manifest: dict, kind: str, model, out_dir: s
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m export.bench", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m export bench", description=__doc__.split("\n")[0])
     ap.add_argument("--models", default="public/models")
     ap.add_argument("--macvae-ckpt")
     ap.add_argument("--actor-ckpt")
@@ -165,7 +165,3 @@ def main(argv=None) -> None:
     with open(args.report, "w") as f:
         json.dump(report, f, indent=1)
     print(f"wrote {args.report} (python)")
-
-
-if __name__ == "__main__":
-    main()

@@ -1,8 +1,8 @@
 """The model bundle: ONNX files + public/models/manifest.json (docs/contracts.md, "Model bundle").
 
-    python -m export.bundle --macvae runs/macvae/ckpt.pt --actor runs/actor/ckpt.pt \
+    python -m export bundle --macvae runs/macvae/ckpt.pt --actor runs/actor/ckpt.pt \
         --corpus export/.cache/corpus [--out public/models] [--fixtures tests/fixtures]
-    python -m export.bundle --dev export/.cache/devbundle     # untrained pair for wiring the page
+    python -m export bundle --dev export/.cache/devbundle     # untrained pair for wiring the page
 
 Corpus statistics (default lengths per label, (prev, next) pairs with counts, the neutral pose) come
 from the TRAINING split only (bundle_stats); sha256 and byte sizes are computed from the files written.
@@ -92,7 +92,7 @@ def build_manifest(bundle_id: str, models: list[tuple[str, object, str]], stats:
     stats.validate()
     if not os.path.isfile(body_path):
         raise FileNotFoundError(f"bundle.build_manifest: body asset {body_path!r} is missing "
-                                "(build it with `python -m export.body`)")
+                                "(build it with `python -m export body`)")
     for _, cfg, name in models:
         if list(cfg.labels) != list(stats.labels):
             raise ValueError(f"bundle.build_manifest: {name} labels {list(cfg.labels)} differ from the "
@@ -261,7 +261,7 @@ def write_bundle(out_dir: str, macvae_ckpt: str, actor_ckpt: str, stats: BundleS
                  fixtures_dir: str | None, bundle_id: str, fast: bool = True) -> dict:
     """Export both checkpoints, write the manifest and the parity fixtures.
 
-    fast: export the exact fast decoder form (export/fast_attention.py, same weights); parity and the
+    fast: export the exact fast decoder form (export/onnx/fast_attention.py, same weights); parity and the
     fixtures are always taken against the PLAIN PyTorch model."""
     from ..models import load_checkpoint
     os.makedirs(out_dir, exist_ok=True)
@@ -299,7 +299,7 @@ def write_bundle(out_dir: str, macvae_ckpt: str, actor_ckpt: str, stats: BundleS
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m export.bundle", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m export bundle", description=__doc__.split("\n")[0])
     ap.add_argument("--dev", help="write an untrained dev bundle into this folder and stop")
     ap.add_argument("--macvae")
     ap.add_argument("--actor")
@@ -322,7 +322,3 @@ def main(argv=None) -> None:
                      fast=not args.plain)
     print(f"wrote {os.path.join(args.out, 'manifest.json')} with {len(m['labels'])} labels, "
           f"{len(m['pairs_seen'])} pairs, models {[e['file'] for e in m['models']]}")
-
-
-if __name__ == "__main__":
-    main()

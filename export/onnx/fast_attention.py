@@ -1,6 +1,6 @@
 """Exact fast inference forms of a trained MACVAE and ACTOR (same weights, same outputs).
 
-    python -m export.fast_attention --checkpoint runs/macvae/ckpt.pt --out public/models/macvae.onnx
+    python -m export fast-onnx --checkpoint runs/macvae/ckpt.pt --out public/models/macvae.onnx
 
 Two exact reductions of the decoder, both valid on the contract's input domain (docs/contracts.md:
 prev_len >= 1, prev_len + trans_len + curr_len <= W; lengths >= 1 for ACTOR):
@@ -177,13 +177,9 @@ def export_fast_onnx(checkpoint: str, out: str) -> str:
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m export.fast_attention", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m export fast-onnx", description=__doc__.split("\n")[0])
     ap.add_argument("--checkpoint", required=True)
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
     export_fast_onnx(args.checkpoint, args.out)
     print(f"{args.out}: {os.path.getsize(args.out)} bytes (fast form, parity with the plain model <= 1e-4)")
-
-
-if __name__ == "__main__":
-    main()

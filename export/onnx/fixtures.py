@@ -1,10 +1,10 @@
 """Shared test vectors for the TypeScript side (docs/contracts.md, "Shared test vectors").
 
-    python -m export.fixtures                 # writes all three files under tests/fixtures/
-    python -m export.fixtures rotations canonicalize
+    python -m export fixtures                 # writes all three files under tests/fixtures/
+    python -m export fixtures rotations canonicalize
 
 Everything is seeded and computed in float64, so a regeneration reproduces the committed files.
-fk_skin.json needs the body asset public/models/body.bin (python -m export.body).
+fk_skin.json needs the body asset public/models/body.bin (python -m export body).
 """
 
 from __future__ import annotations
@@ -13,7 +13,6 @@ import argparse
 import hashlib
 import json
 import math
-import sys
 from pathlib import Path
 
 import torch
@@ -122,7 +121,7 @@ def posed_frames() -> torch.Tensor:
 def fk_skin_fixture(body_path: Path = BODY_PATH, m: int = 50, seed: int = 3) -> dict:
     if not body_path.exists():
         raise FileNotFoundError(f"fixtures.fk_skin_fixture: body asset {body_path} is missing; "
-                                "run python -m export.body first")
+                                "run python -m export body first")
     body = load_body(body_path)
     g = torch.Generator().manual_seed(seed)
     n = body.positions.shape[0]
@@ -156,7 +155,7 @@ def dumps(obj: dict) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m export.fixtures", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m export fixtures", description=__doc__.split("\n")[0])
     ap.add_argument("names", nargs="*", help=f"any of {', '.join(NAMES)} (default: all)")
     ap.add_argument("--out", type=Path, default=FIXTURE_DIR)
     args = ap.parse_args(argv)
@@ -170,7 +169,3 @@ def main(argv: list[str] | None = None) -> int:
         path.write_text(text)
         print(f"wrote {path.relative_to(REPO) if path.is_relative_to(REPO) else path} ({len(text)} bytes)")
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

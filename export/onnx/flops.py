@@ -1,6 +1,6 @@
 """FLOPs of one model step counted from the ONNX graph, and the measured native sgemm peak.
 
-    python -m export.flops --model public/models/macvae.onnx [--batch 1] [--peak] [--json]
+    python -m export flops --model public/models/macvae.onnx [--batch 1] [--peak] [--json]
 
 Counting: the graph is run once (onnxruntime, optimisations off, every intermediate tensor made a
 graph output) on the bench's step inputs, so every shape is the real one, data-dependent lengths
@@ -146,7 +146,7 @@ def step_counts(models_dir: str, files: dict[str, str], batches=(1, 4)) -> dict[
 
 def main(argv=None) -> None:
     from .optimize import random_feeds
-    ap = argparse.ArgumentParser(prog="python -m export.flops", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m export flops", description=__doc__.split("\n")[0])
     ap.add_argument("--model", action="append", default=[], help="a model file (random valid inputs)")
     ap.add_argument("--batch", type=int, default=1)
     ap.add_argument("--step", help="a bundle folder: count the bench step instead; files as KEY=PATH")
@@ -170,7 +170,3 @@ def main(argv=None) -> None:
     if args.peak:
         s = out["sgemm_1024"]
         print(f"sgemm 1024^3, 1 thread: best {s['best_gflops']:.1f} GFLOP/s, median {s['median_gflops']:.1f}")
-
-
-if __name__ == "__main__":
-    main()

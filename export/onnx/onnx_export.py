@@ -1,7 +1,7 @@
 """ONNX export of MACVAE and ACTOR with the I/O of docs/contracts.md, plus parity fixtures.
 
-    python -m export.onnx_export --checkpoint runs/macvae/ckpt.pt --out public/models/macvae.onnx
-    python -m export.onnx_export --checkpoint runs/actor/ckpt.pt --out public/models/actor.onnx \
+    python -m export onnx --checkpoint runs/macvae/ckpt.pt --out public/models/macvae.onnx
+    python -m export onnx --checkpoint runs/actor/ckpt.pt --out public/models/actor.onnx \
         --fixture tests/fixtures/actor_step.json
 
 macvae: prev f32 [B,W,315], prev_len i64 [B], trans_len i64 [B], curr_len i64 [B], action i64 [B],
@@ -190,7 +190,7 @@ def write_fixture(model, onnx_path: str, out: str, batch: int = 2, seed: int = 7
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m export.onnx_export", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m export onnx", description=__doc__.split("\n")[0])
     ap.add_argument("--checkpoint", required=True)
     ap.add_argument("--out", required=True, help="the .onnx file to write")
     ap.add_argument("--fixture", help="also write a parity fixture JSON here")
@@ -205,7 +205,3 @@ def main(argv=None) -> None:
     if args.fixture:
         write_fixture(model, args.out, args.fixture)
         print(f"wrote {args.fixture}")
-
-
-if __name__ == "__main__":
-    main()

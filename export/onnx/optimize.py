@@ -1,6 +1,6 @@
 """ONNX graph variants of a bundle model: offline-optimised (fused), fp16 weights, int8 dynamic.
 
-    python -m export.optimize --model public/models/macvae.onnx --out-dir export/.cache/variants \
+    python -m export optimize --model public/models/macvae.onnx --out-dir export/.cache/variants \
         [--variants ort,onnxscript,fp16w,int8]
 
 - ort:        onnxruntime's offline optimiser at the "extended" level (constant folding, Gelu /
@@ -145,14 +145,10 @@ def parity(a: str, b: str, batches=(1, 3), seeds=(0, 1)) -> float:
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m export.optimize", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m export optimize", description=__doc__.split("\n")[0])
     ap.add_argument("--model", required=True)
     ap.add_argument("--out-dir", required=True)
     ap.add_argument("--variants", default=",".join(VARIANTS))
     args = ap.parse_args(argv)
     for v, p in make_variants(args.model, args.out_dir, args.variants.split(",")).items():
         print(f"{v:10s} {p}: {os.path.getsize(p)} bytes, max |diff| vs source {parity(args.model, p):.2e}")
-
-
-if __name__ == "__main__":
-    main()

@@ -114,7 +114,7 @@ def _stack(motions: list[np.ndarray], window: int) -> Tensor:
 
 def corpus_data(corpus, kind: str, split: str, canon: str = "face_front", mirrored: bool | None = None,
                 window: int = 120) -> Data:
-    """Canonical examples of one split of an export.corpus_data Corpus (docs/corpus_format.md).
+    """Canonical examples of one split of an export.data.corpus_data Corpus (docs/corpus_format.md).
 
     macvae: every [S_p, T, S_c] window. actor: every single-action segment of >= ACTOR_MIN_LEN frames,
     cropped to the window at its centre, plus start and end crops of segments longer than 1.5 windows."""

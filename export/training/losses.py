@@ -60,7 +60,7 @@ class BodyVertices(nn.Module):
 
     Only vertices skinned entirely to the first `joints` joints are sampled (default 22: the SMPL-H
     body through the wrists; the training motion has no fingers), so forward kinematics runs on
-    those joints only. Positions are exactly export.kinematics FK + LBS for them."""
+    those joints only. Positions are exactly export.geometry.kinematics FK + LBS for them."""
 
     def __init__(self, rest_joints, parents, positions, skin_indices, skin_weights, count: int = 256,
                  joints: int = 22):

@@ -1,6 +1,6 @@
 """Training report: validation loss vs CPU time of several runs (plot + markdown table).
 
-    python -m export.training_report --runs runs/curve_small runs/curve_medium \
+    python -m export training-report --runs runs/curve_small runs/curve_medium \
         --out reports/training --name depth_width
 
 Reads each run's log.txt (start/done events) and curve.jsonl (val losses over CPU seconds).
@@ -78,7 +78,7 @@ def plot(runs: list[dict], path: str, title: str) -> None:
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m export.training_report", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m export training-report", description=__doc__.split("\n")[0])
     ap.add_argument("--runs", nargs="+", required=True)
     ap.add_argument("--out", default="reports/training")
     ap.add_argument("--name", required=True, help="file stem: <out>/<name>.md and .png")
@@ -99,7 +99,3 @@ def main(argv=None) -> None:
             f.write(f"\n{args.note}\n")
     print(f"wrote {md} and {png}")
     print(table(runs))
-
-
-if __name__ == "__main__":
-    main()

@@ -1,9 +1,9 @@
 """Train MACVAE or ACTOR on the corpus (CPU), with a wall-clock budget and resumable checkpoints.
 
-    nice python -m export.train --kind macvae --name macvae --minutes 11
-    nice python -m export.train --kind macvae --name macvae_zero_canon --canon zero --minutes 11
-    nice python -m export.train --kind actor --name actor --minutes 11
-    python -m export.train ... --resume          # continue runs/<name>/ckpt.pt up to --minutes total
+    nice python -m export train --kind macvae --name macvae --minutes 11
+    nice python -m export train --kind macvae --name macvae_zero_canon --canon zero --minutes 11
+    nice python -m export train --kind actor --name actor --minutes 11
+    python -m export train ... --resume          # continue runs/<name>/ckpt.pt up to --minutes total
 --minutes is CPU time of the (single-threaded) process, so runs sharing a busy machine get equal compute.
 
 Data: train split only (mirrored copies included); validation = up to --val-windows examples of the val
@@ -96,7 +96,7 @@ def mean_target_frame(data: Data) -> Tensor:
 def init_output_bias(model, mean_frame: Tensor) -> None:
     """Starts the output layer's bias at the mean target frame. From a near-zero start, the 6D rows
     of a joint can settle on the wrong side of zero: MACVAE runs that began so twisted spine1 and spine2
-    ~177 deg in opposite senses (export/joint_angles.py), a minimum the losses do not leave."""
+    ~177 deg in opposite senses (export/evaluation/joint_angles.py), a minimum the losses do not leave."""
     layer = model.dec_out.conv if model.config.kind == "macvae" else model.out
     with torch.no_grad():
         layer.bias.copy_(mean_frame.to(layer.bias.dtype))
@@ -223,7 +223,7 @@ def make_config(args, labels: list[str], styles: list[str]):
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m export.train", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m export train", description=__doc__.split("\n")[0])
     ap.add_argument("--kind", choices=["macvae", "actor"], required=True)
     ap.add_argument("--name", required=True, help="run folder runs/<name>")
     ap.add_argument("--runs", default="runs")
@@ -281,7 +281,3 @@ def main(argv=None) -> None:
     train(cfg, tr, va, body, run_dir, args.minutes, args.batch_size, args.lr, args.seed, args.resume,
           val_every_s=args.val_every, extra_info={"data": source, "vertices": args.vertices,
                                                    "threads": args.threads}, mean_init=not args.no_mean_init)
-
-
-if __name__ == "__main__":
-    main()

@@ -4,7 +4,7 @@
  *
  * - `default`: the bundled models in public/models/.
  * - `official`: a converted official MultiAct folder at public/models/official/
- *   (`python -m export.official.convert --out public/models/official`; docs/official.md).
+ *   (`python -m export official convert --out public/models/official`; docs/official.md).
  * - any same-origin relative folder URL, e.g. `?model=my-models/multiact/`.
  * - a local folder the user picks in the browser (files never leave the machine): `localSource`.
  *

@@ -5,7 +5,7 @@
  * (walk, wave-right-hand, bow, raise-up-both-hands, walk); after generation, frames at 50% and 70% of
  * the sequence (all in MACVAE steps) are shot front and side, the camera 1.1 m from spine1.
  * Run: node tests/e2e/waistShots.mjs [outDir]   (default reports/screens; writes waist-<frame>-<view>.png)
- * `python -m export.joint_angles` measures the same thing in numbers.
+ * `python -m export joint-angles` measures the same thing in numbers.
  */
 import fs from 'node:fs';
 import path from 'node:path';

@@ -125,7 +125,7 @@ def test_wheel_checksum_is_enforced(tmp_path):
         B.verify_wheel(fake)
 
 
-@pytest.mark.skipif(not (B.CACHE / B.WHEEL_NAME).exists(), reason="anny wheel not cached (python -m export.body fetches it)")
+@pytest.mark.skipif(not (B.CACHE / B.WHEEL_NAME).exists(), reason="anny wheel not cached (python -m export body fetches it)")
 def test_rebuild_reproduces_committed_asset(tmp_path):
     out = tmp_path / "body.bin"
     B.main(["--out", str(out), "--wheel", str(B.CACHE / B.WHEEL_NAME)])

@@ -1,4 +1,4 @@
-"""End to end on tiny synthetic archives: build a corpus with export.corpus, read it with corpus_data.
+"""End to end on tiny synthetic archives: build a corpus with export.data.corpus, read it with corpus_data.
 
 The archives mimic the Bandai-Namco layout (22-joint skeleton, 6 channels ZXY, Y up, cm, 30 fps,
 .json labels beside each .bvh, cfg/*.txt); the body is a tiny body.bin written here.

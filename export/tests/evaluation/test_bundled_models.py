@@ -1,9 +1,9 @@
 """The bundled ONNX models (public/models) generate a plausible spine over a recurrent rollout.
 
-Joint positions (and so every metric of export.evaluate) cannot see a pair of opposite twists about
+Joint positions (and so every metric of export.evaluation.evaluate) cannot see a pair of opposite twists about
 the bones' own axes on spine1 and spine2, but the skinned waist pinches. An earlier bundle had
 exactly that in every MACVAE frame (median local angle ~177 deg; real motion: 46 / 16 deg, never
-over 90). This runs the shipped files through export.rollout and checks the local angles.
+over 90). This runs the shipped files through export.evaluation.rollout and checks the local angles.
 """
 
 import json
@@ -46,4 +46,4 @@ def test_bundled_macvae_spine_is_not_twisted():
         assert over < 0.05 and med < 90, (
             f"bundled macvae.onnx: {name} turned more than 90 deg in {100 * over:.0f}% of {len(gen)} generated "
             f"frames (median {med:.1f} deg; real motion ~46 / 16 deg for spine1 / spine2, never over 90): "
-            f"a twisted waist (python -m export.joint_angles)")
+            f"a twisted waist (python -m export joint-angles)")

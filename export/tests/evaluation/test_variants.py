@@ -1,4 +1,4 @@
-"""export/eval_variants.py end to end on a tiny bundle (small untrained ONNX pair + manifest) and tiny
+"""export/evaluation/variants.py end to end on a tiny bundle (small untrained ONNX pair + manifest) and tiny
 synthetic evaluation data: documented JSON keys and triples, fp32 against itself is kept, a corrupted
 copy is not."""
 
@@ -157,4 +157,4 @@ def test_cli_quick_writes_the_reports(setup, tmp_path, monkeypatch):
     assert res["meta"]["settings"]["reps"] == 2 and res["meta"]["settings"]["quick"]
     assert set(res["macvae"]) == {"fp32", "fp16", "int8"}
     md = (tmp_path / "variants.md").read_text()
-    assert "python -m export.eval_variants" in md and "| fp16 |" in md and "## actor" in md
+    assert "python -m export variants" in md and "| fp16 |" in md and "## actor" in md

@@ -1,4 +1,4 @@
-"""The fast decoder forms (export/fast_attention.py) equal the plain models: PyTorch and ONNX, 1e-4."""
+"""The fast decoder forms (export/onnx/fast_attention.py) equal the plain models: PyTorch and ONNX, 1e-4."""
 
 import numpy as np
 import pytest

@@ -29,7 +29,7 @@ def _same(a, b, path="$"):
 @pytest.mark.parametrize("name", ["rotations", "canonicalize", "fk_skin"])
 def test_committed_fixture_equals_regeneration(name):
     path = fixtures.FIXTURE_DIR / f"{name}.json"
-    assert path.exists(), f"{path} missing: run python -m export.fixtures"
+    assert path.exists(), f"{path} missing: run python -m export fixtures"
     committed = json.loads(path.read_text())
     assert set(committed) == KEYS[name]
     _same(fixtures.build(name), committed)

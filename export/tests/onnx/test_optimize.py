@@ -1,4 +1,4 @@
-"""Graph variants (export/optimize.py) keep the contract I/O; the fused ones keep parity (1e-4)."""
+"""Graph variants (export/onnx/optimize.py) keep the contract I/O; the fused ones keep parity (1e-4)."""
 
 import os
 

@@ -1,6 +1,6 @@
 /**
  * The converted official-layout model (tests/fixtures/official/, a tiny SYNTHETIC checkpoint with
- * random weights in the real layout, written by `python -m export.official.fixture`) in
+ * random weights in the real layout, written by `python -m export official fixture`) in
  * onnxruntime-web (WASM, Node):
  * 1. one step against the PyTorch replica's output (tests/fixtures/official_step.json), 1e-4;
  * 2. the TypeScript MultiAct loop from the manifest's neutral pose over its labels (no ACTOR),

@@ -1,5 +1,5 @@
 /**
- * Parity with the Python side (export/, `python -m export.fixtures`): every conversion,
+ * Parity with the Python side (export/, `python -m export fixtures`): every conversion,
  * canonicalization and FK/skinning of the shared vectors in tests/fixtures/ to 1e-5.
  * Missing fixtures fail the test (they are part of the repository).
  */
@@ -26,7 +26,7 @@ function load<T>(rel: string): T {
   try {
     text = readFileSync(path, 'utf8');
   } catch (e) {
-    throw new Error(`parity: fixture ${rel} is missing (run \`python -m export.fixtures\`): ${(e as Error).message}`);
+    throw new Error(`parity: fixture ${rel} is missing (run \`python -m export fixtures\`): ${(e as Error).message}`);
   }
   return JSON.parse(text) as T;
 }
