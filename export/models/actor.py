@@ -17,53 +17,15 @@ import torch
 import torch.nn as nn
 
 from . import layers as L
-from .config import config_from_dict, config_to_dict
+from .config import ModelConfig
 
 Tensor = torch.Tensor
 
 
 @dataclass
-class ActorConfig:
+class ActorConfig(ModelConfig):
     """Everything that rebuilds an ACTOR model; saved inside every checkpoint."""
-    labels: tuple[str, ...]
-    styles: tuple[str, ...] = ()
-    use_style: bool = False
-    window: int = 120
-    frame_dim: int = 315
-    d_model: int = 128          # also the latent size
-    n_heads: int = 4
-    enc_layers: int = 2
-    dec_layers: int = 2
-    ff: int = 512
-    dropout: float = 0.1
-    activation: str = "gelu"
     kind: str = field(default="actor", init=False)
-
-    def __post_init__(self):
-        self.labels = tuple(self.labels)
-        self.styles = tuple(self.styles)
-        bad = None
-        if not self.labels:
-            bad = "labels must not be empty"
-        elif self.use_style and not self.styles:
-            bad = "use_style needs a non-empty styles list"
-        elif self.d_model % 2 or self.d_model % self.n_heads:
-            bad = f"d_model {self.d_model} must be even and a multiple of n_heads {self.n_heads}"
-        elif self.frame_dim != 315:
-            bad = f"frame_dim must be 315, got {self.frame_dim}"
-        if bad:
-            raise ValueError(f"ActorConfig: {bad}")
-
-    @property
-    def latent(self) -> int:
-        return self.d_model
-
-    def to_dict(self) -> dict:
-        return config_to_dict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "ActorConfig":
-        return config_from_dict(cls, d, "actor")
 
 
 class Actor(nn.Module):

@@ -19,13 +19,13 @@ Output time f (the model's output, f = t - l_p): [T (l_t) | S_c (l_c) | zeros].
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Union
+from typing import ClassVar, Union
 
 import torch
 import torch.nn as nn
 
 from . import layers as L
-from .config import config_from_dict, config_to_dict
+from .config import ModelConfig
 
 Tensor = torch.Tensor
 
@@ -33,20 +33,8 @@ CANONS = ("face_front", "zero")
 
 
 @dataclass
-class MACVAEConfig:
+class MACVAEConfig(ModelConfig):
     """Everything that rebuilds a MACVAE; saved inside every checkpoint."""
-    labels: tuple[str, ...]
-    styles: tuple[str, ...] = ()
-    use_style: bool = False
-    window: int = 120
-    frame_dim: int = 315
-    d_model: int = 128          # also the latent size
-    n_heads: int = 4
-    enc_layers: int = 2
-    dec_layers: int = 2
-    ff: int = 512
-    dropout: float = 0.1
-    activation: str = "gelu"
     conv_kernel: int = 5         # encoder head / decoder post-conv kernel (frames)
     post_kernel: int = 5         # postprocessor kernel (frames)
     layered_pe: bool = True
@@ -55,40 +43,22 @@ class MACVAEConfig:
     canon: str = "face_front"    # "face_front" | "zero": how training/generation canonicalize
     kind: str = field(default="macvae", init=False)
 
-    def __post_init__(self):
-        self.labels = tuple(self.labels)
-        self.styles = tuple(self.styles)
-        bad = None
-        if not self.labels:
-            bad = "labels must not be empty"
-        elif self.use_style and not self.styles:
-            bad = "use_style needs a non-empty styles list"
-        elif self.canon not in CANONS:
-            bad = f"canon must be one of {CANONS}, got {self.canon!r}"
-        elif not (self.prevnet_frames == "all" or (isinstance(self.prevnet_frames, int)
-                                                   and 1 <= self.prevnet_frames < self.window)):
-            bad = f"prevnet_frames must be 'all' or an int in [1, window), got {self.prevnet_frames!r}"
-        elif self.d_model % 4 or self.d_model % self.n_heads:
-            bad = f"d_model {self.d_model} must be a multiple of 4 and of n_heads {self.n_heads}"
-        elif self.frame_dim != 315:
-            bad = f"frame_dim must be 315, got {self.frame_dim}"
-        if bad:
-            raise ValueError(f"MACVAEConfig: {bad}")
+    D_MODEL_MULTIPLE: ClassVar[int] = 4  # the layered encoding: two halves of sinusoid pairs
 
-    @property
-    def latent(self) -> int:
-        return self.d_model
+    def problem(self) -> str | None:
+        bad = super().problem()
+        if bad:
+            return bad
+        if self.canon not in CANONS:
+            return f"canon must be one of {CANONS}, got {self.canon!r}"
+        if not (self.prevnet_frames == "all" or (isinstance(self.prevnet_frames, int)
+                                                 and 1 <= self.prevnet_frames < self.window)):
+            return f"prevnet_frames must be 'all' or an int in [1, window), got {self.prevnet_frames!r}"
+        return None
 
     @property
     def prevnet_len(self) -> int:
         return self.window if self.prevnet_frames == "all" else int(self.prevnet_frames)
-
-    def to_dict(self) -> dict:
-        return config_to_dict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "MACVAEConfig":
-        return config_from_dict(cls, d, "macvae")
 
 
 class MACVAE(nn.Module):
