@@ -1,10 +1,11 @@
 """Shared test vectors for the TypeScript side (docs/contracts.md, "Shared test vectors").
 
-    python -m export fixtures                 # writes all three files under tests/fixtures/
+    python -m export fixtures                 # writes all four files under tests/fixtures/
     python -m export fixtures rotations canonicalize
 
 Everything is seeded and computed in float64, so a regeneration reproduces the committed files.
-fk_skin.json needs the body asset public/models/body.bin (python -m export body).
+fk_skin.json and finish.json need the body asset public/models/body.bin (python -m export body);
+finish.json is motion finishing on constructed motions (export/finishing/fixture.py).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from ..paths import BODY, FIXTURES, REPO
 
 FIXTURE_DIR, BODY_PATH = FIXTURES, BODY
 F64 = torch.float64
-NAMES = ("rotations", "canonicalize", "fk_skin")
+NAMES = ("rotations", "canonicalize", "fk_skin", "finish")
 
 
 def _unit(v: torch.Tensor) -> torch.Tensor:
@@ -147,6 +148,9 @@ def build(name: str) -> dict:
         return canonicalize_fixture()
     if name == "fk_skin":
         return fk_skin_fixture()
+    if name == "finish":
+        from ..finishing.fixture import finish_fixture
+        return finish_fixture(BODY_PATH)
     raise ValueError(f"fixtures.build: unknown fixture {name!r}; expected one of {NAMES}")
 
 

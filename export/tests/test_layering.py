@@ -3,6 +3,7 @@ modules, lazy ones inside functions included, runs downwards (ALLOWED); there is
 module imports another module's private (underscore) name.
 
     geometry <- body <- data <- training <- onnx <- evaluation        models <- training
+    geometry <- body <- finishing <- onnx, evaluation   (motion finishing, numpy only)
     (paths: the default locations, importable by all; official: the bring-your-own-checkpoint path, alone)
 """
 
@@ -23,8 +24,9 @@ ALLOWED: dict[str, set[str]] = {
     "data": {"paths", "geometry", "body"},
     "models": {"geometry"},
     "training": {"paths", "geometry", "body", "data", "models"},
-    "onnx": {"paths", "geometry", "body", "data", "models", "training"},
-    "evaluation": {"paths", "geometry", "body", "data", "models", "training", "onnx"},
+    "finishing": {"geometry", "body"},
+    "onnx": {"paths", "geometry", "body", "data", "models", "training", "finishing"},
+    "evaluation": {"paths", "geometry", "body", "data", "models", "training", "onnx", "finishing"},
     "official": {"paths"},
     "cli": set(),  # it names the command modules as strings and imports them when a command runs
     "__main__": {"cli"},

@@ -1,0 +1,265 @@
+"""Motion finishing, the Python twin of src/core/finish (docs/finishing.md): seam inertialization,
+re-grounding on foot contacts and foot locking, for display, export and the evaluation's `+finish` rows.
+
+    from export.finishing import finish_motion, finish_body
+    rest, sole_y = finish_body(body)                      # a BodyAsset (export.body.asset.load_body)
+    out, reports = finish_motion(m.frames, rest, sole_y,   # e.g. an evaluation.rollout.LongMotion
+                                 [(s.trans_start, s.action_start - s.trans_start) for s in m.steps])
+
+Same stages, thresholds and order as the TypeScript (finishMotion.ts); causal per step, so finishing a
+prefix of steps gives the prefix of the finished whole. numpy float64 inside, float32 out.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from .kernels import (FOOT_JOINTS, LEG_JOINTS, axis_angle_to_matrix, axis_angle_to_quat, decay_at, forward_kinematics,
+                      matrix_to_quat, quat_conj, quat_mul, quat_to_axis_angle, rot6d_to_matrix, solve_leg_ik, write_decay)
+
+FPS = 20.0
+# seams (inertialize.ts)
+SEAM_MIN_FRAMES, SEAM_MAX_FRAMES, SEAM_SETTLE_FRAMES = 6, 20, 3
+# contacts (contacts.ts): sole height above the ground estimate (m) and horizontal speed (m/s)
+CONTACT_ON_HEIGHT, CONTACT_OFF_HEIGHT = 0.05, 0.07
+CONTACT_ON_SPEED, CONTACT_OFF_SPEED = 0.25, 0.40
+LOCK_LEASH = 0.10
+# foot lock blend (frames)
+FOOT_BLEND_IN, FOOT_BLEND_OUT = 2, 5
+
+
+def seam_frames(trans_len: float, step_len: int) -> int:
+    """Decay length N: the transition length clamped to [6, 20] frames, at most the step length - 1."""
+    n = min(SEAM_MAX_FRAMES, max(SEAM_MIN_FRAMES, int(math.floor(trans_len + 0.5))))
+    return max(1, min(n, step_len - 1))
+
+
+def settle_frames(step_len: int) -> int:
+    return max(0, min(SEAM_SETTLE_FRAMES, step_len - 2))
+
+
+def finish_body(body) -> tuple[np.ndarray, float]:
+    """(rest joints (52, 3), sole_y) of a BodyAsset: sole_y = the lowest rest vertex's body-frame y."""
+    return np.asarray(body.rest_joints, dtype=np.float64), float(np.min(np.asarray(body.positions)[:, 1]))
+
+
+def _steps(steps, T: int) -> list[tuple[int, float]]:
+    out = []
+    for s in steps:
+        if hasattr(s, "trans_start"):
+            out.append((int(s.trans_start), float(s.action_start - s.trans_start)))
+        else:
+            start, trans = s
+            out.append((int(start), float(trans)))
+    if not out:
+        if T:
+            raise ValueError(f"finish: {T} frames but no steps")
+        return out
+    if out[0][0] != 0:
+        raise ValueError(f"finish: the first step starts at frame {out[0][0]}, expected 0")
+    for k, (start, trans) in enumerate(out):
+        end = out[k + 1][0] if k + 1 < len(out) else T
+        if not end > start:
+            raise ValueError(f"finish: step {k} spans frames [{start}, {end}) of {T}")
+        if not (math.isfinite(trans) and trans >= 0):
+            raise ValueError(f"finish: step {k} has transition length {trans}")
+    return out
+
+
+def _seam_params(prev2, prev1, anchor, nxt, k: int, n: int):
+    """Per channel (52 rotation slots, then the translation): (u, decay, target velocity); and the span."""
+    chans = []
+    span = float(k)
+    for c in range(52):
+        qa = matrix_to_quat(rot6d_to_matrix(prev1[6 * c:6 * c + 6]))
+        w_src = quat_to_axis_angle(quat_mul(qa, quat_conj(matrix_to_quat(rot6d_to_matrix(prev2[6 * c:6 * c + 6]))))) \
+            if prev2 is not None else np.zeros(3)
+        qb = matrix_to_quat(rot6d_to_matrix(anchor[6 * c:6 * c + 6]))
+        w_tgt = quat_to_axis_angle(quat_mul(matrix_to_quat(rot6d_to_matrix(nxt[6 * c:6 * c + 6])), quat_conj(qb))) \
+            if nxt is not None else np.zeros(3)
+        qt = quat_mul(axis_angle_to_quat(-k * w_tgt), qb)  # target at s: the anchor moved back k frames
+        qd = quat_mul(axis_angle_to_quat(0.5 * (w_src + w_tgt)), qa)  # source: s-1 moved on by the mean velocity
+        r = quat_to_axis_angle(quat_mul(qd, quat_conj(qt)))
+        chans.append(_offset(r, w_src - w_tgt, n, w_tgt))
+        span = max(span, chans[-1][1][3])
+    vs = prev1[312:315] - prev2[312:315] if prev2 is not None else np.zeros(3)
+    vt = nxt[312:315] - anchor[312:315] if nxt is not None else np.zeros(3)
+    r = prev1[312:315] + 0.5 * (vs + vt) - (anchor[312:315] - k * vt)
+    chans.append(_offset(r, vs - vt, n, vt))
+    return chans, max(span, chans[-1][1][3])
+
+
+def _offset(r, dv, n, vel):
+    x0 = float(np.sqrt(np.sum(np.asarray(r) ** 2)))
+    if x0 > 1e-9:
+        u = np.asarray(r) / x0
+        return u, write_decay(x0, float(np.dot(dv, u)), n), np.asarray(vel, dtype=np.float64)
+    return np.zeros(3), write_decay(0.0, 0.0, n), np.asarray(vel, dtype=np.float64)
+
+
+def _apply_seam(chans, i: int, k: int, anchor: np.ndarray, f: np.ndarray) -> None:
+    back = k - i if i < k else 0
+    for c in range(52):
+        u, d, vel = chans[c]
+        x = decay_at(d, i)
+        if x == 0 and back == 0:
+            continue
+        if back > 0:
+            R = axis_angle_to_matrix(-back * vel) @ rot6d_to_matrix(anchor[6 * c:6 * c + 6])
+        else:
+            R = rot6d_to_matrix(f[6 * c:6 * c + 6])
+        f[6 * c:6 * c + 6] = (axis_angle_to_matrix(u * x) @ R)[:2].reshape(6)
+    u, d, vel = chans[52]
+    x = decay_at(d, i)
+    if back > 0:
+        f[312:315] = anchor[312:315] - back * vel + u * x
+    elif x != 0:
+        f[312:315] += u * x
+
+
+def _foot_speeds(F: np.ndarray, before, fps: float) -> np.ndarray:
+    """Horizontal speeds (n, 4) of the foot joints F (n, 4, 3); before: (4, 3) of the frame before, or None."""
+    n = len(F)
+    V = np.zeros((n, 4))
+    for i in range(n):
+        has_prev = i > 0 or before is not None
+        prev = F[i - 1] if i > 0 else before
+        if has_prev and i < n - 1:
+            d = (F[i + 1, :, :2] - prev[:, :2]) / 2
+        elif has_prev:
+            d = F[i, :, :2] - prev[:, :2]
+        elif i < n - 1:
+            d = F[i + 1, :, :2] - F[i, :, :2]
+        else:
+            d = np.zeros((4, 2))
+        V[i] = np.hypot(d[:, 0], d[:, 1]) * fps
+    return V
+
+
+def _ground(F, V, sole, prior: float) -> tuple[float, int]:
+    h = F[:, :, 2] - sole  # (n, 4) sole heights
+    planted = ((h - prior < CONTACT_ON_HEIGHT) & (V < CONTACT_ON_SPEED)).any(axis=1)
+    if not planted.any():
+        return prior, 0
+    return float(np.median(h[planted].min(axis=1))), int(planted.sum())
+
+
+def _smooth(w: float) -> float:
+    return w * w * (3 - 2 * w)
+
+
+def finish_motion(frames: np.ndarray, rest_joints: np.ndarray, sole_y: float, steps: Sequence, *, seams: bool = True,
+                  ground: bool = True, feet: bool = True, fps: float = FPS) -> tuple[np.ndarray, list[dict]]:
+    """Finishes a generated motion (the twin of src/core/finish/finishMotion.ts).
+
+    frames: (T, 315) raw world frames (DESIGN §1 layout; 20 fps).
+    rest_joints: (52, 3) rest joints of the body the motion is shown on (body frame, Y up), e.g. the
+        body asset's; sole_y: that body's soles (lowest rest vertex y). `finish_body(body)` gives both.
+    steps: one entry per generated step, in order: (start frame, transition length), or an object
+        with `trans_start` and `action_start` (evaluation.rollout.StepSpan); step k spans
+        [start_k, start_k+1), the last one to T; the first starts at 0 (ACTOR's: transition 0).
+    seams / ground / feet: the three stages (all on: the page's default).
+    Returns (finished frames (T, 315) float32, one report per step: {"step", "seam_cm",
+    "ground_lift_cm", "planted_frames", "foot_lock_cm", "locked_frames"}).
+    """
+    raw = np.asarray(frames, dtype=np.float32).reshape(-1, 315)
+    T = len(raw)
+    spans = _steps(steps, T)
+    rest = np.asarray(rest_joints, dtype=np.float64).reshape(52, 3)
+    sole = rest[list(FOOT_JOINTS), 1] - float(sole_y)
+    out = np.zeros((T, 315), np.float32)
+    st = {"has": False}
+    reports = []
+    for k, (s, trans) in enumerate(spans):
+        e = spans[k + 1][0] if k + 1 < len(spans) else T
+        n = e - s
+        W = raw[s:e].astype(np.float64)
+        rep = {"step": k, "seam_cm": 0.0, "ground_lift_cm": 0.0, "planted_frames": 0, "foot_lock_cm": 0.0, "locked_frames": 0}
+        N = seam_frames(trans, n)
+        has = st["has"]
+        # 1. seams
+        if seams and has:
+            K = settle_frames(n)
+            chans, span = _seam_params(st["tail"][0] if st["tail_n"] == 2 else None, st["tail"][1], W[K],
+                                       W[K + 1] if K + 1 < n else None, K, N)
+            anchor = W[K].copy()
+            for i in range(min(n, math.ceil(span))):
+                _apply_seam(chans, i, K, anchor, W[i])
+            _, pa = forward_kinematics(raw[s:s + 1], rest)
+            _, pb = forward_kinematics(W[:1], rest)
+            rep["seam_cm"] = float(np.max(np.linalg.norm(pa[0] - pb[0], axis=-1)) * 100)
+        if n >= 2:
+            tail, tail_n = W[n - 2:n].copy(), 2
+        else:
+            tail = np.stack([st["tail"][1] if has else np.zeros(315), W[0]])
+            tail_n = 2 if has else 1
+        # foot joints of the seamed frames, speeds
+        _, Ps = forward_kinematics(W, rest, LEG_JOINTS)
+        F = Ps[:, list(FOOT_JOINTS)]
+        V = _foot_speeds(F, st["feet"] if has else None, fps)
+        # 2. ground
+        prior = st["ground"] if has else 0.0
+        g = 0.0
+        if ground:
+            g, rep["planted_frames"] = _ground(F, V, sole, prior)
+        target = -g
+        if ground and has:
+            x0 = st["lift"] - target
+            sign = -1.0 if x0 < 0 else 1.0
+            d = write_decay(abs(x0), st["lift_v"] * sign, N)
+            L = np.array([target + sign * decay_at(d, i) for i in range(n)])
+        else:
+            L = np.full(n, target)
+        if ground:
+            W[:, 314] += L
+        lift_v = L[-1] - L[-2] if n >= 2 else (L[-1] - st["lift"] if has else 0.0)
+        rep["ground_lift_cm"] = float(L[-1] * 100)
+        # 3. feet
+        foot = [list(x) for x in st["foot"]] if has else [[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]]
+        if feet:
+            G, P = forward_kinematics(W, rest, LEG_JOINTS)  # lifted, before any IK (IK on frame i leaves i+1 alone)
+            for i in range(n):
+                locked = False
+                for side in (0, 1):
+                    b = foot[side]
+                    ax, ay, az = (float(v) for v in P[i, 7 + side])
+                    prev = b[0] == 1
+                    h, v = az - sole[side], V[i, side]
+                    c = (h < CONTACT_OFF_HEIGHT and v < CONTACT_OFF_SPEED) if prev else (h < CONTACT_ON_HEIGHT and v < CONTACT_ON_SPEED)
+                    if c and prev:
+                        dist = math.hypot(b[2] - ax, b[3] - ay)
+                        if dist > LOCK_LEASH:
+                            b[2] = ax + (LOCK_LEASH / dist) * (b[2] - ax)
+                            b[3] = ay + (LOCK_LEASH / dist) * (b[3] - ay)
+                    w = b[1]
+                    if c and not prev:
+                        sw = _smooth(w)
+                        b[2], b[3] = ax + sw * (b[2] - ax), ay + sw * (b[3] - ay)
+                    w = min(1.0, w + 1 / FOOT_BLEND_IN) if c else max(0.0, w - 1 / FOOT_BLEND_OUT)
+                    b[0], b[1] = (1.0 if c else 0.0), w
+                    if w > 0:
+                        sw = _smooth(w)
+                        tx, ty = ax + sw * (b[2] - ax), ay + sw * (b[3] - ay)
+                        tz = az + sw * (max(az, sole[side]) - az)
+                        rep["foot_lock_cm"] = max(rep["foot_lock_cm"], 100 * math.sqrt((tx - ax) ** 2 + (ty - ay) ** 2 + (tz - az) ** 2))
+                        solve_leg_ik(W[i], side, G[i], P[i], (tx, ty, tz))
+                        locked = locked or c
+                if locked:
+                    rep["locked_frames"] += 1
+        st = {"has": True, "tail": tail, "tail_n": tail_n, "ground": g if ground else 0.0, "lift": float(L[-1]),
+              "lift_v": float(lift_v), "feet": F[-1].copy(), "foot": foot}
+        out[s:e] = W.astype(np.float32)
+        reports.append(rep)
+    return out, reports
+
+
+def steps_of(trans_lens: Sequence[int], action_lens: Sequence[int]) -> list[tuple[int, int]]:
+    """(start, transition length) of steps laid out [T_0, S_0, T_1, S_1, ...] (multiact.assemble)."""
+    out, start = [], 0
+    for t, a in zip(trans_lens, action_lens):
+        out.append((start, int(t)))
+        start += int(t) + int(a)
+    return out
