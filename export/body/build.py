@@ -33,9 +33,9 @@ import numpy as np
 import torch
 
 from ..geometry import kinematics, rotations as R
-from .asset import BodyAsset, write_body
 from ..geometry.skeleton import JOINT_INDEX, JOINT_NAMES, NUM_JOINTS, PARENTS
-from ..paths import BODY, CACHE
+from ..paths import BODY, CACHE, sha256_file
+from .asset import BodyAsset, write_body
 
 OUT = BODY
 
@@ -87,14 +87,6 @@ NOTICE = (
 # ----------------------------------------------------------------------------------------------
 # source
 # ----------------------------------------------------------------------------------------------
-
-def sha256_file(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
 
 def fetch_wheel(cache: Path = CACHE) -> Path:
     """Download the pinned anny wheel with pip (once) and verify its sha256."""

@@ -27,11 +27,11 @@ import numpy as np
 from .. import paths
 from ..geometry import frame as frame_mod
 from . import junctions, phases, retarget as rt, windows as win
-from .retarget_metrics import retarget_metrics
 from .archive import ARCHIVES, Clip, read_archive
 from .bvh import forward_kinematics, local_transforms
 from .mirror import mirror_label, mirror_rotations
 from .resample import resample_motion
+from .retarget_metrics import retarget_metrics
 
 DEFAULT_DATA, DEFAULT_OUT, DEFAULT_BODY, DEFAULT_REPORTS = paths.DATA, paths.CORPUS, paths.BODY, paths.REPORTS
 REPO = paths.REPO

@@ -227,7 +227,7 @@ def to_markdown(r: dict) -> str:
            "joints stand for one source Chest, and twist is solved from hip / shoulder lines and bend planes rather "
            "than copied. The source's own Chest -> Shoulder direction (21 deg off its spine, ours 5 deg) is rig "
            "placement, which is why the collars are placed by the chest frame instead. "
-           "export/tests/test_retarget.py checks both measures: equal proportions round-trip to 1e-6; limb bones "
+           "export/tests/data/test_retarget.py checks both measures: equal proportions round-trip to 1e-6; limb bones "
            "scaled by random factors give no error against the proportioned source and over 1 cm against the "
            "uniformly scaled one.", ""]
     if r.get("bone_lengths"):
@@ -280,7 +280,7 @@ def to_markdown(r: dict) -> str:
         md += [f"Build time {t['build_s'] / 60:.1f} min wall ({t.get('jobs', 1)} retarget worker processes; CPU "
                f"{t.get('cpu_s', float('nan')) / 60:.1f} min over all processes; load average at the end "
                f"{t.get('load_average_end', '?')}): target under 20 min {'met' if t['build_s'] < 1200 else 'not met'}. "
-               "Two builds give byte-identical files (export/tests/test_corpus_data.py builds the test corpus in one "
+               "Two builds give byte-identical files (export/tests/data/test_corpus_data.py builds the test corpus in one "
                "process and with two workers and compares every file).", ""]
     md += ["## Licence", "", "The motion is the Bandai-Namco Research Motion Dataset, CC BY-NC 4.0 (non-commercial, "
            "attribution). Anything trained on this corpus carries the same terms. Credit:", "", f"> {r['attribution']}", ""]

@@ -15,10 +15,10 @@ import numpy as np
 import torch
 
 from ..data.corpus_data import load_corpus
-from ..models import load_checkpoint
 from ..geometry import frame as frame_mod
-from . import rollout
+from ..models import load_checkpoint
 from ..training.examples import corpus_data
+from . import rollout
 
 JOINTS = {3: "spine1", 6: "spine2", 9: "spine3", 12: "neck", 16: "l_shoulder", 17: "r_shoulder"}
 

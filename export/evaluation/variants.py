@@ -36,14 +36,13 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from . import metrics
+from ..models import config_from_dict
 from ..onnx import optimize
-from ..onnx.bundle import sha256_file
+from ..onnx.onnx_export import INPUTS
+from ..paths import CACHE, sha256_file
+from . import metrics
 from .eval_data import EvalData, load_eval_data
 from .evaluate import Recognize, generate_windows
-from ..models import config_from_dict
-from ..onnx.onnx_export import INPUTS
-from ..paths import CACHE
 from .recognizer import load_recognizer
 from .settings import capped
 

@@ -27,8 +27,8 @@ import time
 import numpy as np
 import torch
 
-from . import fast_attention, flops, onnx_export, optimize
 from ..models import build_model, config_from_dict, read_checkpoint
+from . import fast_attention, flops, onnx_export, optimize
 from .step import W, load_manifest, model_entry, step_feeds, step_lengths
 
 CACHE = os.path.join("export", ".cache", "bench")

@@ -11,7 +11,6 @@ from the TRAINING split only (bundle_stats); sha256 and byte sizes are computed 
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import os
 import shutil
@@ -20,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import onnx
 
+from ..paths import sha256_file
 from . import onnx_export
 
 FORMAT, VERSION = "multiact-manifest", 1
@@ -57,14 +57,6 @@ class BundleStats:
         for p in self.pairs_seen:
             if p["prev"] not in self.labels or p["next"] not in self.labels or int(p["count"]) < 0:
                 raise ValueError(f"{where}: bad pairs_seen entry {p}")
-
-
-def sha256_file(path: str) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
 
 
 def onnx_io(path: str) -> tuple[list[dict], list[dict]]:

@@ -74,14 +74,18 @@ def folded_cross_attention(attn: L.Attention, x: Tensor, mem: Tensor, log_count:
     return torch.matmul(a, u) + attn.out.bias
 
 
-class FastMACVAE(MACVAE):
-    """MACVAE with the exact fast decoder (module docstring). Build with `FastMACVAE.of(model)`."""
+class _FastForm:
+    """`of(model)`: the fast form of a trained model, same config, same weights, same train/eval mode."""
 
     @classmethod
-    def of(cls, model: MACVAE) -> "FastMACVAE":
+    def of(cls, model):
         fast = cls(model.config)
         fast.load_state_dict(model.state_dict())
         return fast.train(model.training)
+
+
+class FastMACVAE(_FastForm, MACVAE):
+    """MACVAE with the exact fast decoder (module docstring). Build with `FastMACVAE.of(model)`."""
 
     def decode(self, prev: Tensor, prev_len: Tensor, trans_len: Tensor, curr_len: Tensor,
                z: Tensor) -> Tensor:
@@ -119,14 +123,8 @@ class FastMACVAE(MACVAE):
         return F.pad(motion, (0, 0, 0, w - lg))  # (B, W, 315)
 
 
-class FastActor(Actor):
+class FastActor(_FastForm, Actor):
     """ACTOR with the exact fast decoder (module docstring). Build with `FastActor.of(model)`."""
-
-    @classmethod
-    def of(cls, model: Actor) -> "FastActor":
-        fast = cls(model.config)
-        fast.load_state_dict(model.state_dict())
-        return fast.train(model.training)
 
     def decode(self, z: Tensor, action: Tensor, style: Tensor, length: Tensor) -> Tensor:
         c = self.config

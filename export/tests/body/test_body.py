@@ -7,8 +7,8 @@ import pytest
 import torch
 
 from export.body import build as B
-from export.geometry import kinematics, rotations as R
 from export.body.asset import BodyAsset, load_body, parse_body, write_body
+from export.geometry import kinematics, rotations as R
 from export.geometry.skeleton import JOINT_INDEX as J, JOINT_NAMES, PARENTS
 
 BODY = B.OUT

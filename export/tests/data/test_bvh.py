@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from export.paths import DATA
 from export.data.bvh import BvhError, bvh_fk, end_site_positions, parse_bvh
+from export.paths import DATA
 
 # Root: 6 channels in YXZ rotation order; "a": 3 rotation channels ZXY; "b": XYZ order + End Site.
 TINY = """HIERARCHY

@@ -11,10 +11,11 @@ import tarfile
 import numpy as np
 import pytest
 
-from export.data import corpus
 from export.body.asset import BodyAsset, write_body
+from export.data import corpus
 from export.data.corpus_data import CorpusError, load_corpus
-from export.geometry.skeleton import JOINT_INDEX, JOINT_NAMES, PARENTS
+from export.geometry.skeleton import JOINT_NAMES, PARENTS
+from export.tests.data.rest_skeleton import symmetric_rest
 
 # name, parent, offset (cm) of a T-pose rig (legs down, arms along +-x, facing +Z)
 RIG = [("joint_Root", None, (0, 0, 0)), ("Hips", "joint_Root", (0, 90, 0)), ("Spine", "Hips", (0, 10, 0)),
@@ -105,20 +106,12 @@ def _archive(path, ds, clips: dict[str, str], contents, styles):
 
 
 def _body(path):
-    rest = np.zeros((52, 3))
-    pts = {"left_hip": (0.09, -0.05, 0), "spine1": (0, 0.1, 0), "left_knee": (0.09, -0.45, 0),
-           "spine2": (0, 0.25, 0), "left_ankle": (0.09, -0.85, 0), "spine3": (0, 0.35, 0),
-           "left_foot": (0.09, -0.89, 0.12), "neck": (0, 0.5, 0), "left_collar": (0.05, 0.45, 0),
-           "head": (0, 0.6, 0), "left_shoulder": (0.17, 0.45, 0), "left_elbow": (0.42, 0.45, 0),
-           "left_wrist": (0.65, 0.45, 0)}
-    for n, v in pts.items():
-        rest[JOINT_INDEX[n]] = v
-        if n.startswith("left_"):
-            rest[JOINT_INDEX["right_" + n[5:]]] = (-v[0], v[1], v[2])
-    for side, s in (("left", 1), ("right", -1)):
-        for i, f in enumerate(["index", "middle", "pinky", "ring", "thumb"]):
-            for k in (1, 2, 3):
-                rest[JOINT_INDEX[f"{side}_{f}{k}"]] = (s * (0.7 + 0.03 * k), 0.45, 0.03 - 0.015 * i)
+    rest = symmetric_rest({
+        "left_hip": (0.09, -0.05, 0), "spine1": (0, 0.1, 0), "left_knee": (0.09, -0.45, 0),
+        "spine2": (0, 0.25, 0), "left_ankle": (0.09, -0.85, 0), "spine3": (0, 0.35, 0),
+        "left_foot": (0.09, -0.89, 0.12), "neck": (0, 0.5, 0), "left_collar": (0.05, 0.45, 0),
+        "head": (0, 0.6, 0), "left_shoulder": (0.17, 0.45, 0), "left_elbow": (0.42, 0.45, 0),
+        "left_wrist": (0.65, 0.45, 0)}, finger_x=0.7)
     verts = np.concatenate([rest, rest + [0, -0.05, 0]]).astype(np.float32)  # (104, 3); soles at y = -0.9
     n = verts.shape[0]
     idx = np.zeros((n, 4), np.uint16)

@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from export.geometry.kinematics import forward_kinematics
 from export.data.mirror import M, mirror_frames, mirror_label, mirror_rotations
+from export.geometry.kinematics import forward_kinematics
 from export.geometry.skeleton import JOINT_INDEX, MIRROR, PARENTS
 
 

@@ -16,6 +16,7 @@ from export.data.retarget_metrics import proportioned_source, retarget_metrics
 from export.geometry.kinematics import forward_kinematics
 from export.geometry.skeleton import JOINT_INDEX as J
 from export.geometry.skeleton import PARENTS
+from export.tests.data.rest_skeleton import symmetric_rest
 
 BODY_OF = {"Hips": "pelvis", "Spine": "spine1", "Chest": "spine2", "Neck": "neck", "Head": "head",
            "Shoulder_L": "left_collar", "UpperArm_L": "left_shoulder", "LowerArm_L": "left_elbow",
@@ -27,21 +28,12 @@ LEAF_PARENT = {"Head": "Neck", "Hand_L": "LowerArm_L", "Hand_R": "LowerArm_R", "
 
 
 def _rest():
-    r = np.zeros((52, 3))
-    pts = {"left_hip": (0.09, -0.05, 0), "spine1": (0, 0.1, -0.02), "left_knee": (0.09, -0.45, 0.01),
-           "spine2": (0, 0.22, -0.02), "left_ankle": (0.09, -0.85, -0.02), "spine3": (0, 0.32, -0.02),
-           "left_foot": (0.09, -0.9, 0.1), "neck": (0, 0.5, -0.02), "left_collar": (0.03, 0.45, 0.02),
-           "head": (0, 0.62, 0.0), "left_shoulder": (0.17, 0.45, -0.01), "left_elbow": (0.42, 0.45, -0.02),
-           "left_wrist": (0.66, 0.45, -0.02)}
-    for n, v in pts.items():
-        r[J[n]] = v
-        if n.startswith("left_"):
-            r[J["right_" + n[5:]]] = (-v[0], v[1], v[2])
-    for side, s in (("left", 1), ("right", -1)):
-        for i, f in enumerate(["index", "middle", "pinky", "ring", "thumb"]):
-            for k in (1, 2, 3):
-                r[J[f"{side}_{f}{k}"]] = (s * (0.72 + 0.03 * k), 0.45, 0.03 - 0.015 * i)
-    return r
+    return symmetric_rest({
+        "left_hip": (0.09, -0.05, 0), "spine1": (0, 0.1, -0.02), "left_knee": (0.09, -0.45, 0.01),
+        "spine2": (0, 0.22, -0.02), "left_ankle": (0.09, -0.85, -0.02), "spine3": (0, 0.32, -0.02),
+        "left_foot": (0.09, -0.9, 0.1), "neck": (0, 0.5, -0.02), "left_collar": (0.03, 0.45, 0.02),
+        "head": (0, 0.62, 0.0), "left_shoulder": (0.17, 0.45, -0.01), "left_elbow": (0.42, 0.45, -0.02),
+        "left_wrist": (0.66, 0.45, -0.02)}, finger_x=0.72)
 
 
 def _axis_rot(axis, ang):

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 import torch
 
+from export.evaluation.baselines import actor_interp, align_to, interp_rollout, interpolate
 from export.geometry import frame as frame_mod
 from export.geometry import rotations as rot
-from export.evaluation.baselines import actor_interp, align_to, interp_rollout, interpolate
 
 
 def _frames(n: int, yaw0: float, seed: int, start=(0.0, 0.0, 0.9)) -> np.ndarray:

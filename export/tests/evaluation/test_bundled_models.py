@@ -14,8 +14,8 @@ import torch
 
 from export import paths
 from export.evaluation import rollout
-from export.evaluation.variants import OnnxModel, bundle_models
 from export.evaluation.joint_angles import angles
+from export.evaluation.variants import OnnxModel, bundle_models
 
 pytest.importorskip("onnxruntime")  # OnnxModel's sessions
 

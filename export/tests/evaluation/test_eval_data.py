@@ -2,10 +2,10 @@ import numpy as np
 import pytest
 import torch
 
+from export.evaluation.eval_data import EvalData, Windows
 from export.geometry import frame as frame_mod
 from export.geometry import kinematics
 from export.geometry import rotations as rot
-from export.evaluation.eval_data import EvalData, Windows
 from export.geometry.skeleton import PARENTS
 
 

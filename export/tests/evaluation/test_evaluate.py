@@ -5,16 +5,16 @@ import numpy as np
 import pytest
 import torch
 
-from export.geometry import frame as frame_mod
-from export.geometry import rotations as rot
 from export.evaluation.eval_data import EvalData, Windows
-from export.evaluation.long_term import label_walks
 from export.evaluation.evaluate import run
+from export.evaluation.long_term import label_walks
+from export.evaluation.recognizer import ActionRecognizer, RecognizerConfig
 from export.evaluation.report import write_report
 from export.evaluation.settings import QUICK, out_of_time
-from export.models import Actor, ActorConfig, MACVAE, MACVAEConfig
-from export.evaluation.recognizer import ActionRecognizer, RecognizerConfig
+from export.geometry import frame as frame_mod
+from export.geometry import rotations as rot
 from export.geometry.skeleton import PARENTS
+from export.models import Actor, ActorConfig, MACVAE, MACVAEConfig
 
 LABELS = ["stand", "walk", "wave"]
 

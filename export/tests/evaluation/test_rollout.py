@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 import torch
 
+from export.evaluation.rollout import macvae_step, multiact
 from export.geometry import frame as frame_mod
 from export.geometry import rotations as rot
 from export.models.macvae import MACVAE, MACVAEConfig
-from export.evaluation.rollout import macvae_step, multiact
 
 LABELS = ("stand", "walk", "wave")
 

@@ -11,15 +11,15 @@ import pytest
 import torch
 from onnx import numpy_helper
 
-from export.onnx import bundle
 from export.evaluation import variants as ev
-from export.geometry import frame as frame_mod
-from export.onnx import onnx_export as ox
-from export.geometry import rotations as rot
 from export.evaluation.eval_data import EvalData, Windows
-from export.models import Actor, ActorConfig, MACVAE, MACVAEConfig
 from export.evaluation.recognizer import ActionRecognizer, RecognizerConfig
+from export.geometry import frame as frame_mod
+from export.geometry import rotations as rot
 from export.geometry.skeleton import PARENTS
+from export.models import Actor, ActorConfig, MACVAE, MACVAEConfig
+from export.onnx import bundle
+from export.onnx import onnx_export as ox
 
 LABELS = ["walk", "kick", "wave"]
 STYLES = ["calm", "angry"]

@@ -4,18 +4,14 @@ import pytest
 import torch
 
 from export.models import Actor, ActorConfig, load_checkpoint, save_checkpoint
+from export.tests.models.tiny import D, tiny_model
 
 
 pytestmark = pytest.mark.usefixtures("one_thread")  # conftest.py
 
-D = 32
-
 
 def tiny(**kw) -> Actor:
-    torch.manual_seed(0)
-    cfg = ActorConfig(labels=("walk", "kick"), styles=("calm", "angry"), d_model=D, n_heads=4,
-                      enc_layers=1, dec_layers=1, ff=64, dropout=0.0, **kw)
-    return Actor(cfg).eval()
+    return tiny_model(ActorConfig, ("walk", "kick"), **kw)
 
 
 def args(b=3):

@@ -5,18 +5,14 @@ import torch
 
 from export.models import MACVAE, MACVAEConfig, build_model, load_checkpoint, save_checkpoint
 from export.models import layers as L
+from export.tests.models.tiny import D, tiny_model
 
 
 pytestmark = pytest.mark.usefixtures("one_thread")  # conftest.py
 
-D = 32
-
 
 def tiny(**kw) -> MACVAE:
-    torch.manual_seed(0)
-    cfg = MACVAEConfig(labels=("walk", "kick", "wave"), styles=("calm", "angry"), d_model=D,
-                       n_heads=4, enc_layers=1, dec_layers=1, ff=64, dropout=0.0, **kw)
-    return MACVAE(cfg).eval()
+    return tiny_model(MACVAEConfig, ("walk", "kick", "wave"), **kw)
 
 
 def inputs(b=3, seed=1):

@@ -49,46 +49,17 @@ def test_error_not_a_checkout(tmp_path):
         babel.read_release(tmp_path)
 
 
-def test_error_missing_list(release):
+@pytest.mark.parametrize("text,why", [
+    ("label = {'transition': 4}\n", "defines no label_over_twenty"),
+    ("label = dict(transition=4)\nlabel_over_twenty = []\n", "not a plain literal"),  # the code is not executed
+    ("label = {'transition': 7, 'walk': 2}\nlabel_over_twenty = ['walk']\n", "'transition': 4"),
+    ("label = {'transition': 4}\nlabel_over_twenty = ['fly']\n", "fly"),
+], ids=["missing list", "code is not executed", "transition id", "unknown used label"])
+def test_error_in_the_label_file(release, text, why):
     root, _ = release
-    _label_file(root).write_text("label = {'transition': 4}\n")
-    with pytest.raises(babel.ReleaseError, match="defines no label_over_twenty"):
+    _label_file(root).write_text(text)
+    with pytest.raises(babel.ReleaseError, match=why):
         babel.read_labels(root)
-
-
-def test_error_code_is_not_executed(release):
-    root, _ = release
-    _label_file(root).write_text("label = dict(transition=4)\nlabel_over_twenty = []\n")
-    with pytest.raises(babel.ReleaseError, match="not a plain literal"):
-        babel.read_labels(root)
-
-
-def test_error_transition_id(release):
-    root, _ = release
-    _label_file(root).write_text("label = {'transition': 7, 'walk': 2}\nlabel_over_twenty = ['walk']\n")
-    with pytest.raises(babel.ReleaseError, match="'transition': 4"):
-        babel.read_labels(root)
-
-
-def test_error_unknown_used_label(release):
-    root, _ = release
-    _label_file(root).write_text("label = {'transition': 4}\nlabel_over_twenty = ['fly']\n")
-    with pytest.raises(babel.ReleaseError, match="fly"):
-        babel.read_labels(root)
-
-
-def test_error_stats_not_a_dict(release):
-    root, _ = release
-    (root / "recursive" / "stats.pkl").write_bytes(pickle.dumps([1, 2]))
-    with pytest.raises(babel.ReleaseError, match="holds a list"):
-        babel.read_stats(root)
-
-
-def test_error_stats_entry_without_lengths(release):
-    root, _ = release
-    (root / "recursive" / "stats.pkl").write_bytes(pickle.dumps({3: {"tr_len": [1]}}))
-    with pytest.raises(babel.ReleaseError, match="lacks tr_len / S2_len"):
-        babel.read_stats(root)
 
 
 class _Evil:
@@ -96,10 +67,15 @@ class _Evil:
         return (eval, ("1 + 1",))
 
 
-def test_error_stats_refuses_other_classes(release):
+@pytest.mark.parametrize("stats,why", [
+    ([1, 2], "holds a list"),
+    ({3: {"tr_len": [1]}}, "lacks tr_len / S2_len"),
+    ({3: _Evil()}, "not allowed"),  # no class outside the allowed ones is unpickled
+], ids=["not a dict", "entry without lengths", "other classes"])
+def test_error_in_the_stats(release, stats, why):
     root, _ = release
-    (root / "recursive" / "stats.pkl").write_bytes(pickle.dumps({3: _Evil()}))
-    with pytest.raises(babel.ReleaseError, match="not allowed"):
+    (root / "recursive" / "stats.pkl").write_bytes(pickle.dumps(stats))
+    with pytest.raises(babel.ReleaseError, match=why):
         babel.read_stats(root)
 
 

@@ -7,9 +7,9 @@ import pytest
 import torch
 
 from export import paths
+from export.models import Actor, ActorConfig, MACVAE, MACVAEConfig
 from export.onnx import bundle
 from export.onnx import onnx_export as ox
-from export.models import Actor, ActorConfig, MACVAE, MACVAEConfig
 
 
 pytestmark = pytest.mark.usefixtures("one_thread")  # conftest.py

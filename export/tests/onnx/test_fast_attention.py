@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import torch
 
-from export.onnx import onnx_export as ox
-from export.onnx.fast_attention import FastActor, FastMACVAE, fast_model, folded_cross_attention
 from export.models import MACVAE, Actor, ActorConfig, MACVAEConfig
 from export.models import layers as L
+from export.onnx import onnx_export as ox
+from export.onnx.fast_attention import FastActor, FastMACVAE, fast_model, folded_cross_attention
 
 LABELS = ("walk", "kick", "wave")
 COMMON = dict(labels=LABELS, styles=("calm", "angry"), use_style=True, d_model=32, n_heads=4,
@@ -23,6 +23,12 @@ def _perturbed(model):
     return model.eval()
 
 
+def _max_diff(model, fast, seeds=range(4), batches=(1, 4)) -> float:
+    """Largest |plain - fast| PyTorch output over contract example inputs of each seed and batch size."""
+    return max(float(np.abs(ox.run_torch(model, ex) - ox.run_torch(fast, ex)).max())
+               for seed in seeds for b in batches for ex in [ox.example_inputs(model, b, seed)])
+
+
 @pytest.mark.parametrize("variant", [
     {}, {"shared_latent": True}, {"layered_pe": False}, {"prevnet_frames": "all"},
     {"n_heads": 2, "use_style": False}, {"post_kernel": 3, "conv_kernel": 3},
@@ -32,10 +38,7 @@ def test_macvae_torch_equal(variant):
     model = _perturbed(MACVAE(MACVAEConfig(**{**COMMON, **variant})))
     fast = fast_model(model)
     assert isinstance(fast, FastMACVAE)
-    for seed in range(4):
-        for b in (1, 4):
-            ex = ox.example_inputs(model, b, seed)
-            assert np.abs(ox.run_torch(model, ex) - ox.run_torch(fast, ex)).max() < 1e-4
+    assert _max_diff(model, fast) < 1e-4
 
 
 def test_macvae_torch_equal_at_length_extremes():
@@ -54,10 +57,7 @@ def test_actor_torch_equal():
     model = _perturbed(Actor(ActorConfig(**COMMON)))
     fast = fast_model(model)
     assert isinstance(fast, FastActor)
-    for seed in range(4):
-        for b in (1, 4):
-            ex = ox.example_inputs(model, b, seed)
-            assert np.abs(ox.run_torch(model, ex) - ox.run_torch(fast, ex)).max() < 1e-4
+    assert _max_diff(model, fast) < 1e-4
     ex = ox.example_inputs(model, 3, seed=9)
     ex["length"] = torch.tensor([1, 120, 7])
     assert np.abs(ox.run_torch(model, ex) - ox.run_torch(fast, ex)).max() < 1e-4

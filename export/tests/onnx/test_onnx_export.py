@@ -7,8 +7,8 @@ import onnx
 import pytest
 import torch
 
-from export.onnx import onnx_export as ox
 from export.models import MACVAE, Actor, ActorConfig, MACVAEConfig
+from export.onnx import onnx_export as ox
 
 
 pytestmark = pytest.mark.usefixtures("one_thread")  # conftest.py

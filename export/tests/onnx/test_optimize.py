@@ -7,11 +7,11 @@ import onnx
 import pytest
 import torch
 
+from export.models import MACVAE, MACVAEConfig
 from export.onnx import onnx_export as ox
 from export.onnx import optimize
 from export.onnx.fast_attention import fast_model
 from export.onnx.flops import count
-from export.models import MACVAE, MACVAEConfig
 
 COMMON = dict(labels=("walk", "kick", "wave"), styles=("calm", "angry"), use_style=True, d_model=32,
               n_heads=4, enc_layers=1, dec_layers=2, ff=64)

@@ -5,8 +5,8 @@ import pytest
 import torch
 
 from export.geometry import frame as frame_mod
-from export.training import losses
 from export.geometry.skeleton import PARENTS
+from export.training import losses
 
 
 pytestmark = pytest.mark.usefixtures("one_thread")  # conftest.py
