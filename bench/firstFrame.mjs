@@ -15,6 +15,7 @@ import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
+import { appReady, dragChip, waitGenerated } from '../tests/e2e/appHelpers.mjs';
 
 export function buildApp(root) {
   const out = fs.mkdtempSync(path.join(os.tmpdir(), 'bench-dist-'));
@@ -44,16 +45,6 @@ export function distBytes(dir) {
   return acc;
 }
 
-async function dragChip(page, label) {
-  const src = await page.locator(`.palette-chip[data-label="${label}"]`).boundingBox();
-  const dst = await page.locator('.timeline-track').boundingBox();
-  await page.mouse.move(src.x + src.width / 2, src.y + src.height / 2);
-  await page.mouse.down();
-  await page.mouse.move(src.x + src.width / 2 + 20, src.y + src.height / 2 + 20, { steps: 3 });
-  await page.mouse.move(dst.x + dst.width - 30, dst.y + dst.height / 2, { steps: 6 });
-  await page.mouse.up();
-}
-
 export async function firstFrame(browserCtxFactory, url, { runs = 3, log = () => {} } = {}) {
   // 1. a share link with three chips
   let link;
@@ -62,15 +53,13 @@ export async function firstFrame(browserCtxFactory, url, { runs = 3, log = () =>
     const page = await ctx.newPage();
     try {
       await page.goto(url);
-      await page.waitForFunction(() => window.__multiact !== undefined, null, { timeout: 60e3 });
-      await page.evaluate(() => window.__multiact.appReady);
-      await page.waitForFunction(() => document.querySelectorAll('.palette-chip').length > 0 || window.__multiact.genStatus().kind === 'error', null, { timeout: 60e3 });
+      await appReady(page, 60e3);
       const gen = await page.evaluate(() => window.__multiact.genStatus());
       if (gen.kind === 'error') return { value: null, reason: `the app reports an error: ${gen.text}` };
       const labels = await page.$$eval('.palette-chip', (els) => els.map((e) => e.dataset.label));
       if (labels.length < 3) return { value: null, reason: `the palette has ${labels.length} labels` };
       for (const l of labels.slice(0, 3)) await dragChip(page, l);
-      await page.waitForFunction(() => window.__multiact.timeline().segments.length === 3 && window.__multiact.idle(), null, { timeout: 180e3 });
+      await waitGenerated(page, 3, 180e3);
       link = await page.evaluate(() => window.__multiact.shareUrl());
     } catch (e) {
       return { value: null, reason: `could not make a three-chip link on the built app: ${e.message.slice(0, 300)}` };

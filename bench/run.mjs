@@ -88,12 +88,17 @@ if (!skip.has('node')) {
 }
 
 let built = null;
+// the bench page's server: the page, onnxruntime-web, the files it times, and the app's thread rule
+const benchRoots = {
+  '/bench/': path.join(ROOT, 'bench'), '/ort/': path.join(ROOT, 'node_modules/onnxruntime-web/dist'), '/models/': modelsDir,
+  '/variants/': variantsDir, '/src/worker/': path.join(ROOT, 'src/worker'),
+};
+const urls = Object.fromEntries(Object.entries(files).map(([k, p]) => [k, (p.startsWith(modelsDir) ? '/models/' : '/variants/') + path.basename(p)]));
 if (!skip.has('chromium') || !skip.has('first-frame')) {
   await withBrowser(async (browser) => {
     out.chromium_version = browser.version();
     if (!skip.has('chromium')) {
-      const server = await startServer({ roots: { '/bench/': path.join(ROOT, 'bench'), '/ort/': path.join(ROOT, 'node_modules/onnxruntime-web/dist'), '/models/': modelsDir, '/variants/': variantsDir } });
-      const urls = Object.fromEntries(Object.entries(files).map(([k, p]) => [k, (p.startsWith(modelsDir) ? '/models/' : '/variants/') + path.basename(p)]));
+      const server = await startServer({ roots: benchRoots });
       const plan = (keys, threads) => keys.flatMap((key) => [1, 4].map((batch) => ({ key, batch, threads })));
       try {
         const res = await benchChromium(browser, {
@@ -135,9 +140,8 @@ if (built) fs.rmSync(built, { recursive: true, force: true });
 if (!skip.has('chromium') && !skip.has('webgpu-swiftshader')) {
   // A software WebGPU adapter (extra flags): checks the WebGPU path runs; CPU-emulated, not GPU speed.
   await withBrowser(async (browser) => {
-    const server = await startServer({ roots: { '/bench/': path.join(ROOT, 'bench'), '/ort/': path.join(ROOT, 'node_modules/onnxruntime-web/dist'), '/models/': modelsDir, '/variants/': variantsDir } });
+    const server = await startServer({ roots: benchRoots });
     try {
-      const urls = Object.fromEntries(Object.entries(files).map(([k, p]) => [k, (p.startsWith(modelsDir) ? '/models/' : '/variants/') + path.basename(p)]));
       log('chromium WebGPU on SwiftShader ...');
       const res = await benchWebgpu(browser, { url: server.url, manifest, files: urls, webgpuKeys: Object.keys(files).filter((k) => k.endsWith('.bundle')), batches: [1], reps: Math.min(reps, 5), warmup: 1 }, 'ort-web-webgpu-swiftshader');
       out.rows.push(...res.rows);

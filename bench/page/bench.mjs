@@ -1,13 +1,14 @@
 /**
  * The browser bench: onnxruntime-web in this page (served by bench/chromium.mjs with COOP/COEP,
  * so WASM threads work), WASM at the given thread counts, the app's default (WASM with
- * the app's thread count: 1 on <= 2 cores, else half the cores up to 4, when isolated; else 1), WebGPU where an adapter exists,
+ * the app's thread count, src/worker/wasmThreads.js, served at /src/worker/), WebGPU where an adapter exists,
  * and the WASM SIMD128 peak. runBench(cfg) -> { rows, notes, env, wasm_peak, memory }.
  * cfg: { manifest, files: {"<kind>.<variant>": url}, plan: [{key, batch, threads (a number or
  *        'default')}], reps, warmup }.
  */
 import { stepFeeds, timeInterleaved, timeRuns } from './step.mjs';
 import { measurePeak } from '../wasm_peak/peak.mjs';
+import { wasmThreads } from '/src/worker/wasmThreads.js';
 
 async function fetchBytes(url) {
   const r = await fetch(url);
@@ -37,8 +38,7 @@ async function timeOne(ort, bytes, ep, manifest, kind, batch, reps, warmup) {
 export async function runBench(cfg) {
   const rows = [], notes = [];
   const hw = navigator.hardwareConcurrency || 1;
-  // the app's rule (src/worker/generator.worker.ts threads()): 1 on <= 2 cores, else half the cores, at most 4
-  const defaultThreads = !self.crossOriginIsolated ? 1 : hw <= 2 ? 1 : Math.min(4, Math.floor(hw / 2));
+  const defaultThreads = wasmThreads(self.crossOriginIsolated, navigator.hardwareConcurrency); // the app's own rule
   const env = { crossOriginIsolated: self.crossOriginIsolated, hardwareConcurrency: hw, userAgent: navigator.userAgent, defaultThreads };
   const files = {};
   for (const [k, url] of Object.entries(cfg.files)) files[k] = await fetchBytes(url);

@@ -191,14 +191,6 @@ export function matrixToQuat(m: Vec, mo: number, out: Vec, oo = 0): Vec {
   return out;
 }
 
-const tmpQ = new Float64Array(4);
-
-/** Rotation matrix -> axis-angle (via the quaternion; robust near 0 and pi). */
-export function matrixToAxisAngle(m: Vec, mo: number, out: Vec, oo = 0): Vec {
-  matrixToQuat(m, mo, tmpQ, 0);
-  return quatToAxisAngle(tmpQ, 0, out, oo);
-}
-
 /** Matrix -> 6D: the first two rows. */
 export function matrixTo6d(m: Vec, mo: number, out: Vec, oo = 0): Vec {
   for (let i = 0; i < 6; i++) out[oo + i] = m[mo + i];
@@ -299,16 +291,20 @@ export function quatSlerp(q0: Vec, o0: number, q1: Vec, o1: number, t: number, o
   return out;
 }
 
-const tmpM = new Float64Array(9);
+/** A conversion reading `src` at `so` and writing `out` at `oo` (the shape of every function here). */
+export type Conversion = (src: Vec, so: number, out: Vec, oo?: number) => Vec;
+
+/** `first` then `second`, through a scratch buffer of `size` numbers owned by the composite. */
+function composed(first: Conversion, second: Conversion, size: number): Conversion {
+  const tmp = new Float64Array(size);
+  return (src, so, out, oo = 0) => second(first(src, so, tmp, 0), 0, out, oo);
+}
+
+/** Rotation matrix -> axis-angle (via the quaternion; robust near 0 and pi). */
+export const matrixToAxisAngle: Conversion = composed(matrixToQuat, quatToAxisAngle, 4);
 
 /** Axis-angle -> 6D. */
-export function axisAngleTo6d(src: Vec, so: number, out: Vec, oo = 0): Vec {
-  axisAngleToMatrix(src, so, tmpM, 0);
-  return matrixTo6d(tmpM, 0, out, oo);
-}
+export const axisAngleTo6d: Conversion = composed(axisAngleToMatrix, matrixTo6d, 9);
 
 /** 6D -> axis-angle. */
-export function rot6dToAxisAngle(src: Vec, so: number, out: Vec, oo = 0): Vec {
-  rot6dToMatrix(src, so, tmpM, 0);
-  return matrixToAxisAngle(tmpM, 0, out, oo);
-}
+export const rot6dToAxisAngle: Conversion = composed(rot6dToMatrix, matrixToAxisAngle, 9);

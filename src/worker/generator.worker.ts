@@ -13,6 +13,7 @@ import asyncifyWasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.asyncify.was
 import type * as Ort from 'onnxruntime-web';
 import { OrtStepRunner, verifyModelBytes, type OrtModule } from './ortRunner';
 import { configureWasm, startWasmRuntime } from './startRuntime';
+import { wasmThreads } from './wasmThreads';
 import {
   requestProblem, toErrorData, transferables, type Backend, type LoadInfo, type ModelFile, type WorkerRequest, type WorkerResponse,
 } from './protocol';
@@ -44,15 +45,9 @@ async function fetchModel(f: ModelFile, id: number): Promise<Uint8Array> {
   return bytes;
 }
 
-/**
- * WASM threads: one unless the page is isolated and the machine has cores to spare. On a 2-core
- * machine a second thread made one MACVAE step 4-17x slower (reports/bench.md: 14.7 ms on one
- * thread vs 249.5 ms on two, Chromium, under load), so half the cores, at most 4, and 1 on <= 2 cores.
- */
+/** WASM threads by the app's rule (wasmThreads.js: 1 on <= 2 cores or without isolation). */
 function threads(): number {
-  if (!self.crossOriginIsolated) return 1;
-  const cores = self.navigator.hardwareConcurrency || 2;
-  return cores <= 2 ? 1 : Math.min(4, Math.floor(cores / 2));
+  return wasmThreads(self.crossOriginIsolated, self.navigator.hardwareConcurrency);
 }
 
 /**

@@ -37,9 +37,10 @@ export async function waitGenerated(page, n, timeout = 120_000) {
   return Date.now() - t0;
 }
 
-export async function appReady(page) {
+/** Waits for the app (hookReady 'appReady'), then for its palette or its error status. Also used by bench/. */
+export async function appReady(page, timeout = 30_000) {
   await hookReady(page, 'appReady');
-  await page.waitForFunction(() => document.querySelectorAll('.palette-chip').length > 0 || window.__multiact.genStatus().kind === 'error', null, { timeout: 30_000 });
+  await page.waitForFunction(() => document.querySelectorAll('.palette-chip').length > 0 || window.__multiact.genStatus().kind === 'error', null, { timeout });
 }
 
 /** Opens the page with an empty autosave (pages of one test browser share localStorage). */

@@ -6,6 +6,7 @@ import { forwardKinematics } from '../../../src/core/kinematics';
 import { skinVertices } from '../../../src/core/skinning';
 import { SkinnedBody } from '../../../src/viewer/SkinnedBody';
 import { lcg, randomFrames } from './randomFrames';
+import { showFrame, worstVertexError } from './skinnedParity';
 import { stickBody } from './stickBody';
 
 /** The stick body with random posedirs (entries within +-5 mm per unit feature). */
@@ -15,17 +16,6 @@ function bodyWithDirs(seed: number): Body {
   const D = new Float32Array(body.positions.length * POSEDIRS_FEATURES);
   for (let i = 0; i < D.length; i++) D[i] = rnd() * 0.01;
   return { ...body, posedirs: D };
-}
-
-/** Largest |three.js skinned vertex - ref| over all vertices. */
-function worstAgainst(sb: SkinnedBody, ref: Float64Array): number {
-  const v = new Vector3();
-  let worst = 0;
-  for (let i = 0; i < ref.length / 3; i++) {
-    sb.mesh.getVertexPosition(i, v);
-    worst = Math.max(worst, Math.abs(v.x - ref[3 * i]), Math.abs(v.y - ref[3 * i + 1]), Math.abs(v.z - ref[3 * i + 2]));
-  }
-  return worst;
 }
 
 describe('PoseCorrectives (SMPL-H posedirs in the viewer)', () => {
@@ -40,14 +30,12 @@ describe('PoseCorrectives (SMPL-H posedirs in the viewer)', () => {
     const ref = new Float64Array(3 * N), lbs = new Float64Array(3 * N);
     let worst = 0, apart = Infinity;
     for (let f = 0; f < 4; f++) {
-      sb.applyFrame(frames, f);
-      sb.mesh.updateMatrixWorld(true);
-      sb.mesh.skeleton.update();
+      showFrame(sb, frames, f);
       forwardKinematics(body, frames, f * FRAME_DIM, rot, pos);
       skinVertices(body, rot, pos, ref);
       skinVertices(plain as Body, rot, pos, lbs);
-      worst = Math.max(worst, worstAgainst(sb, ref));
-      apart = Math.min(apart, worstAgainst(sb, lbs));
+      worst = Math.max(worst, worstVertexError(sb, ref));
+      apart = Math.min(apart, worstVertexError(sb, lbs));
     }
     console.log(`posedirs parity: worst ${worst.toExponential(2)} m vs core; nearest frame differs from plain LBS by ${apart.toExponential(2)} m`);
     expect(sb.correctives!.activeCount).toBe(POSEDIRS_FEATURES);
@@ -78,7 +66,7 @@ describe('PoseCorrectives (SMPL-H posedirs in the viewer)', () => {
     const ref = new Float64Array(body.positions.length);
     forwardKinematics(body, frame, 0, rot, pos);
     skinVertices(body, rot, pos, ref);
-    expect(worstAgainst(sb, ref)).toBeLessThan(1e-5);
+    expect(worstVertexError(sb, ref)).toBeLessThan(1e-5);
   });
 
   it('back at rest the position attribute is the rest mesh again, and is then left alone', () => {

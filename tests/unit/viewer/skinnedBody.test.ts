@@ -5,6 +5,7 @@ import { forwardKinematics } from '../../../src/core/kinematics';
 import { skinVertices } from '../../../src/core/skinning';
 import { SkinnedBody } from '../../../src/viewer/SkinnedBody';
 import { randomFrames } from './randomFrames';
+import { showFrame, worstVertexError } from './skinnedParity';
 import { stickBody } from './stickBody';
 
 describe('SkinnedBody', () => {
@@ -17,8 +18,7 @@ describe('SkinnedBody', () => {
     const v = new Vector3();
     let worst = 0;
     for (let f = 0; f < 5; f++) {
-      sb.applyFrame(frames, f);
-      sb.mesh.updateMatrixWorld(true);
+      showFrame(sb, frames, f);
       forwardKinematics(body, frames, f * FRAME_DIM, rot, pos);
       for (let j = 0; j < 52; j++) {
         sb.jointPosition(j, v);
@@ -34,18 +34,12 @@ describe('SkinnedBody', () => {
     const rot = new Float64Array(52 * 9), pos = new Float64Array(52 * 3);
     const N = body.positions.length / 3;
     const ref = new Float64Array(3 * N);
-    const v = new Vector3();
     let worst = 0;
     for (let f = 0; f < 3; f++) {
-      sb.applyFrame(frames, f);
-      sb.mesh.updateMatrixWorld(true);
-      sb.mesh.skeleton.update();
+      showFrame(sb, frames, f);
       forwardKinematics(body, frames, f * FRAME_DIM, rot, pos);
       skinVertices(body, rot, pos, ref);
-      for (let i = 0; i < N; i++) {
-        sb.mesh.getVertexPosition(i, v);
-        worst = Math.max(worst, Math.abs(v.x - ref[3 * i]), Math.abs(v.y - ref[3 * i + 1]), Math.abs(v.z - ref[3 * i + 2]));
-      }
+      worst = Math.max(worst, worstVertexError(sb, ref));
     }
     expect(worst).toBeLessThan(1e-5);
   });
