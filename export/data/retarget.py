@@ -85,8 +85,8 @@ REST_REFERENCE = {
 }
 # joints without a source child: body joint -> (source joint, source parent, body parent)
 LEAVES = {leaf: (SOURCE_OF[leaf], SOURCE_OF[parent], parent) for leaf, parent in (
-    ("head", "neck"), *((f"{side}_{leaf}", f"{side}_{parent}") for parent, leaf in (("elbow", "wrist"), ("ankle", "foot"))
-                        for side, _ in SIDES))}
+    ("head", "neck"),
+    *((f"{side}_{leaf}", f"{side}_{parent}") for parent, leaf in (("elbow", "wrist"), ("ankle", "foot")) for side, _ in SIDES))}
 BEND_MIN_DEG = 25.0  # frames whose knee / elbow bends more than this calibrate the limb twist axes
 FINGER_CURL_DEG = (12.0, 18.0, 12.0)  # relaxed hand: curl of segments 1, 2, 3 (thumb: half)
 

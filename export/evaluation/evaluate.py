@@ -291,7 +291,8 @@ def main(argv: list[str] | None = None) -> None:
     from ..models import load_checkpoint
     from .recognizer import load_recognizer
 
-    ap = argparse.ArgumentParser(prog="python -m export evaluate", description="Evaluate MultiAct Web models like the paper.")
+    ap = argparse.ArgumentParser(prog="python -m export evaluate",
+                                 description="Evaluate MultiAct Web models like the paper.")
     ap.add_argument("--quick", action="store_true", help="2 repetitions, few windows, 4 long-term steps")
     ap.add_argument("--corpus", default=None)
     ap.add_argument("--runs", default="runs")

@@ -159,7 +159,7 @@ def _json_safe(x):
 def main(argv: list[str] | None = None) -> None:
     """Rewrite eval.md and the plots from an existing eval.json: python -m export eval-report [reports]."""
     ap = argparse.ArgumentParser(prog="python -m export eval-report",
-                                 description="Rewrite <reports>/eval.md and <reports>/eval/*.png from <reports>/eval.json.")
+                                 description="Rewrite <reports>/eval.md and <reports>/eval/*.png from its eval.json.")
     ap.add_argument("reports", nargs="?", default="reports", help="the folder holding eval.json (default: reports)")
     out = Path(ap.parse_args(argv).reports)
     write_report(json.loads((out / "eval.json").read_text()), out)

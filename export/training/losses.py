@@ -83,7 +83,7 @@ class BodyVertices(nn.Module):
 
     @classmethod
     def from_body(cls, body, count: int = 256) -> "BodyVertices":
-        """From an export.bodyasset.BodyAsset."""
+        """From an export.body.asset.BodyAsset."""
         return cls(body.rest_joints, body.parents, body.positions, body.skin_indices, body.skin_weights, count)
 
     def forward(self, frames: Tensor) -> Tensor:

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import torch
 
-from export.evaluation.recognizer import (ActionRecognizer, RecognizerConfig, SegmentSet, load_recognizer, normalize_joints,
-                                          save_recognizer)
+from export.evaluation.recognizer import (ActionRecognizer, RecognizerConfig, SegmentSet, load_recognizer,
+                                          normalize_joints, save_recognizer)
 from export.evaluation.recognizer_training import evaluate_accuracy, train_recognizer
 
 J = 22
