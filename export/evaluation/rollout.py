@@ -56,11 +56,7 @@ def _ids(x, b: int, name: str, fn: str) -> Tensor:
 
 
 def _canonicalizer(canon: str):
-    if canon == "face_front":
-        return canon_mod.face_front
-    if canon == "zero":
-        return canon_mod.zero
-    raise ValueError(f"rollout: canon must be 'face_front' or 'zero', got {canon!r}")
+    return canon_mod.canonicalizer(canon)
 
 
 def macvae_step(macvae, prev_actions: list[np.ndarray | Tensor], action, trans_len, curr_len, style,

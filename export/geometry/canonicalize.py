@@ -3,6 +3,9 @@
 frames (..., T, 315), anchor: an int or an integer tensor of shape (...,) (one anchor per batch item).
   face-front: R_a = Rz(a) Ry(b) Rx(c) (ZYX), C = Rz(a)^T  (removes yaw only; pitch and roll stay)
   zero:       C = R_a^T                                    (the ablation: wipes pitch and roll too)
+  face-front-xy: face-front with origin = (x_a, y_a, 0): the height is kept absolute (DESIGN §4: our
+              models may; a per-step vertical bias then cannot accumulate). The official path keeps
+              face-front (its weights expect the anchor's height subtracted).
   every frame: R_i' = C R_i, x_i' = C (x_i - x_a); the 51 joint rotations are unchanged.
   inverse:     R_i = C^T R_i', x_i = C^T x_i' + x_a.
 """
@@ -95,3 +98,25 @@ def zero(frames: Tensor, anchor) -> Canonicalized:
     C = frame_mod.global_rotation(a).transpose(-1, -2)
     origin = frame_mod.translation(a)
     return Canonicalized(apply(frames, C, origin), C, origin)
+
+
+def face_front_xy(frames: Tensor, anchor) -> Canonicalized:
+    """Face-front about the anchor frame, subtracting only the anchor's x and y (height kept)."""
+    frames = _frames(frames, "face_front_xy")
+    a = anchor_frame(frames, anchor)
+    C = face_front_matrix(frame_mod.global_rotation(a))
+    origin = frame_mod.translation(a).clone()
+    origin[..., 2] = 0.0
+    return Canonicalized(apply(frames, C, origin), C, origin)
+
+
+CANONICALIZERS = {"face_front": face_front, "face_front_xy": face_front_xy, "zero": zero}
+
+
+def canonicalizer(name: str):
+    """The canonicalization function named by a model config's `canon`."""
+    try:
+        return CANONICALIZERS[name]
+    except KeyError:
+        raise ValueError(f"canonicalize.canonicalizer: canon must be one of {sorted(CANONICALIZERS)}, "
+                         f"got {name!r}") from None

@@ -89,11 +89,13 @@ def canonicalize_fixture(anchor: int = 6) -> dict:
     f = motion_frames()
     ff = canon.face_front(f, anchor)
     zr = canon.zero(f, anchor)
+    fx = canon.face_front_xy(f, anchor)
     return {
         "frames": _lists(f),
         "anchor": anchor,
         "face_front": {"C": _lists(ff.C.reshape(9)), "frames": _lists(ff.frames)},
         "zero": {"C": _lists(zr.C.reshape(9)), "frames": _lists(zr.frames)},
+        "face_front_xy": {"C": _lists(fx.C.reshape(9)), "frames": _lists(fx.frames), "origin": _lists(fx.origin)},
     }
 
 

@@ -2,6 +2,8 @@
  * Face-front and zero canonicalization (DESIGN §4) of a motion (T*315 frames) about an anchor frame a.
  *   face-front: R_a = Rz(α) Ry(β) Rx(γ), C = Rz(α)^T (yaw only; pitch and roll stay)
  *   zero:       C = R_a^T
+ *   face-front-xy: face-front subtracting only the anchor's x and y (height kept absolute; our models
+ *               may, DESIGN §4; the manifest's macvae config `canon` names the one a bundle was trained with).
  *   every frame: R_i' = C R_i, x_i' = C (x_i - x_a); joint rotations unchanged.
  *   inverse:     R_i = C^T R_i', x_i = C^T x_i' + x_a.
  */
@@ -61,13 +63,15 @@ function anchorOf(frames: Float32Array, anchor: number, where: string): number {
   return anchor * FRAME_DIM;
 }
 
-function canonicalize(frames: Float32Array, anchor: number, zero: boolean, out: Float32Array | undefined, where: string): Canonicalized {
+function canonicalize(frames: Float32Array, anchor: number, zero: boolean, out: Float32Array | undefined, where: string,
+  keepHeight = false): Canonicalized {
   const a = anchorOf(frames, anchor, where);
   const res = checkOut(frames, out, where);
   rot6dToMatrix(frames, a, Ra, 0);
   if (zero) matTranspose(Ra, 0, Cm, 0);
   else rotZ(-yawZYX(Ra, 0), Cm, 0);
   const origin = Float32Array.from(frames.subarray(a + TRANS_OFFSET, a + TRANS_OFFSET + 3));
+  if (keepHeight) origin[2] = 0;
   applyTransform(frames, Cm, origin, ZERO3, res, where);
   return { frames: res, C: Float32Array.from(Cm), origin };
 }
@@ -75,6 +79,21 @@ function canonicalize(frames: Float32Array, anchor: number, zero: boolean, out: 
 /** Face-front canonicalization: removes only the anchor's yaw. `out` may be `frames` (in place). */
 export function faceFrontCanonicalize(frames: Float32Array, anchor: number, out?: Float32Array): Canonicalized {
   return canonicalize(frames, anchor, false, out, 'canonicalize.faceFrontCanonicalize');
+}
+
+/** Face-front canonicalization keeping the height: only the anchor's x and y are subtracted. */
+export function faceFrontXYCanonicalize(frames: Float32Array, anchor: number, out?: Float32Array): Canonicalized {
+  return canonicalize(frames, anchor, false, out, 'canonicalize.faceFrontXYCanonicalize', true);
+}
+
+export type CanonName = 'face_front' | 'face_front_xy' | 'zero';
+
+/** The canonicalization a model config's `canon` names (absent: face_front, as every older bundle). */
+export function canonicalizerFor(name: unknown): (frames: Float32Array, anchor: number, out?: Float32Array) => Canonicalized {
+  if (name === undefined || name === 'face_front') return faceFrontCanonicalize;
+  if (name === 'face_front_xy') return faceFrontXYCanonicalize;
+  if (name === 'zero') return zeroCanonicalize;
+  throw new Error(`canonicalize.canonicalizerFor: canon must be face_front, face_front_xy or zero, got ${JSON.stringify(name)}`);
 }
 
 /** Zero canonicalization (the paper's ablation): the anchor's whole orientation becomes identity. */

@@ -3,8 +3,8 @@
  *
  * Step 0: ACTOR generates the first action (or, for a bundle without ACTOR, MACVAE continues from
  * the manifest's neutral standing pose). Step k > 0: take the previous action motion S_p (its last
- * min(len, W - l_t - l_c) frames, at least 4), face-front canonicalize it with anchor = its last
- * frame, run MACVAE with the next label and the step's seeded noise, uncanonicalize [T, S_c] and
+ * min(len, W - l_t - l_c) frames, at least 4), canonicalize it (as the macvae config's `canon` says:
+ * face-front, or face-front keeping the height) with anchor = its last frame, run MACVAE with the next label and the step's seeded noise, uncanonicalize [T, S_c] and
  * append it.
  *
  * Results are cached by a hash of the timeline prefix they depend on, so editing chip k
@@ -14,7 +14,7 @@ import { FRAME_DIM } from './frame';
 import { labelIndex, modelOf, styleIndex, type Manifest } from './manifest';
 import { deriveSeed, normals } from './rng';
 import { MIN_PREV, transitionOf, type Segment, type Timeline } from './timeline';
-import { faceFrontCanonicalize, uncanonicalize } from './canonicalize';
+import { canonicalizerFor, uncanonicalize } from './canonicalize';
 
 /** A MACVAE batch (B items). `prev` is [B, W, 315], left-aligned, zero beyond prevLen. */
 export interface MacvaeBatch {
@@ -173,7 +173,7 @@ export async function runStep(
     throw new Error(`multiact: previous motion gives ${lp} frames (have ${have}, window ${W} - ${spec.transLen} - ${spec.currLen}); need ${MIN_PREV}`);
   }
   const prevWorld = frames(src, have - lp, have);
-  const canon = faceFrontCanonicalize(prevWorld, lp - 1);
+  const canon = canonicalizerFor(modelOf(m, 'macvae')?.config.canon)(prevWorld, lp - 1);
   const D = latent(m, 'macvae');
   const prev = new Float32Array(B * W * FRAME_DIM);
   const zP = new Float32Array(B * D);

@@ -88,3 +88,21 @@ def test_float32_and_bad_anchor(gen):
         canon.zero(f, 2.0)
     with pytest.raises(ValueError, match=r"canonicalize.face_front: frames must be \(\.\.\., T, 315\)"):
         canon.face_front(f[:, :300], 0)
+
+
+def test_face_front_xy_keeps_absolute_height_and_inverts():
+    import torch
+    from export.geometry import canonicalize as cm
+    from export.onnx.fixtures import motion_frames
+    f = motion_frames().float()
+    c = cm.face_front_xy(f, 6)
+    ff = cm.face_front(f, 6)
+    assert float(c.origin[2]) == 0.0
+    assert torch.allclose(c.frames[:, 314], f[:, 314], atol=1e-6)  # z unchanged
+    assert torch.allclose(c.frames[:, 312:314], ff.frames[:, 312:314], atol=1e-6)  # x, y as face-front
+    assert torch.allclose(c.frames[6, 312:314], torch.zeros(2), atol=1e-6)
+    back = cm.uncanonicalize(c.frames, c.C, c.origin)
+    assert torch.allclose(back, f, atol=1e-5)
+    assert cm.canonicalizer("face_front_xy") is cm.face_front_xy
+    with pytest.raises(ValueError, match="canonicalize.canonicalizer: canon must be one of"):
+        cm.canonicalizer("upright")

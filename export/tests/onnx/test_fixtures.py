@@ -9,7 +9,7 @@ from export.onnx import fixtures
 
 KEYS = {
     "rotations": {"n", "axis_angle", "matrix", "quat", "rot6d", "euler_zyx", "rot6d_raw", "rot6d_raw_matrix"},
-    "canonicalize": {"frames", "anchor", "face_front", "zero"},
+    "canonicalize": {"frames", "anchor", "face_front", "zero", "face_front_xy"},
     "fk_skin": {"body_sha256", "frames", "joints", "vertex_ids", "vertices"},
 }
 

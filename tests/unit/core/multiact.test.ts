@@ -197,6 +197,31 @@ describe('multiact loop', () => {
     await expect(loop.alternatives(5, 2)).rejects.toThrow(/no step 5/);
   });
 
+  it('canonicalizes S_p as the macvae config says: face_front_xy keeps the height, face_front subtracts it', async () => {
+    const prev = new Float32Array(10 * F);
+    for (let j = 0; j < 10; j++) uprightFrame(prev, j * F, 0.4, 1 + 0.02 * j, 2, 0.93);
+    const withCanon = (canon?: string) => {
+      const raw = rawManifest();
+      const models = (raw.models as Record<string, unknown>[]).map((e) => (e.kind === 'macvae' && canon ? { ...e, config: { canon } } : e));
+      return validateManifest(rawManifest({ models }));
+    };
+    for (const [canon, z] of [[undefined, 0], ['face_front', 0], ['face_front_xy', 0.93]] as const) {
+      const man = withCanon(canon);
+      const runner = new FakeRunner();
+      const t = timeline(['walk', 'wave'], man);
+      const [res] = await runStep(runner, man, stepSpec(t.segments[1], man, 1), prev, [7], 'k');
+      const b = runner.macvaeCalls[0];
+      const last = (b.prevLen[0] - 1) * F;
+      expect(b.prev[last + 314]).toBeCloseTo(z, 5);
+      expect(b.prev[last + 312]).toBeCloseTo(0, 5);
+      // uncanonicalized with the same origin: the first generated frame is back at the world height
+      expect(res.transition[314]).toBeCloseTo(0.93, 5);
+    }
+    const bad = withCanon('upright');
+    await expect(runStep(new FakeRunner(), bad, stepSpec(timeline(['walk', 'wave'], bad).segments[1], bad, 1), prev, [7], 'k'))
+      .rejects.toThrow(/canonicalizerFor: canon must be/);
+  });
+
   it('reports a failing step as an error state, keeps earlier steps, and retries', async () => {
     const runner = new FakeRunner();
     runner.failNext = 1;

@@ -11,7 +11,7 @@ import {
   axisAngleToMatrix, axisAngleToQuat, eulerZYXToMatrix, matrixTo6d, matrixToAxisAngle,
   matrixToEulerZYX, matrixToQuat, quatToAxisAngle, quatToMatrix, rot6dToMatrix,
 } from '../../../src/core/rotations';
-import { faceFrontCanonicalize, uncanonicalize, zeroCanonicalize } from '../../../src/core/canonicalize';
+import { faceFrontCanonicalize, faceFrontXYCanonicalize, uncanonicalize, zeroCanonicalize } from '../../../src/core/canonicalize';
 import { parseBodyAsset } from '../../../src/core/bodyAsset';
 import { forwardKinematics } from '../../../src/core/kinematics';
 import { skinVertexSubset } from '../../../src/core/skinning';
@@ -114,9 +114,11 @@ describe('parity with Python fixtures', () => {
     const anchor = need<number>(d, 'anchor', F);
     const ff = need<Record<string, unknown>>(d, 'face_front', F);
     const zero = need<Record<string, unknown>>(d, 'zero', F);
+    const fxy = need<Record<string, unknown>>(d, 'face_front_xy', F);
 
     for (const [name, fn, ref] of [
       ['face_front', faceFrontCanonicalize, ff], ['zero', zeroCanonicalize, zero],
+      ['face_front_xy', faceFrontXYCanonicalize, fxy],
     ] as const) {
       it(`${name}: C, frames and the inverse`, () => {
         const C = need<number[]>(ref, 'C', `${F} ${name}`);
@@ -128,6 +130,14 @@ describe('parity with Python fixtures', () => {
         expectClose(`${name} uncanonicalize`, uncanonicalize(Float32Array.from(want), C.flat(), c.origin), frames);
       });
     }
+    it('face_front_xy keeps the height: origin z = 0, canonical z = world z', () => {
+      const c = faceFrontXYCanonicalize(frames, anchor);
+      expectClose('face_front_xy origin', c.origin, need<number[]>(fxy, 'origin', F));
+      expect(c.origin[2]).toBe(0);
+      for (let t = 0; t < frames.length / FRAME_DIM; t++) {
+        expect(c.frames[t * FRAME_DIM + 314]).toBeCloseTo(frames[t * FRAME_DIM + 314], 5);
+      }
+    });
   });
 
   describe('fk_skin.json with public/models/body.bin', () => {
