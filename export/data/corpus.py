@@ -26,7 +26,7 @@ import numpy as np
 
 from .. import paths
 from ..geometry import frame as frame_mod
-from . import junctions, phases, retarget as rt, windows as win
+from . import extra_windows, junctions, phases, retarget as rt, windows as win
 from .archive import ARCHIVES, Clip, read_archive
 from .bvh import forward_kinematics, local_transforms
 from .mirror import mirror_label, mirror_rotations
@@ -236,6 +236,11 @@ def build(data: Path, out: Path, body_path: Path, reports: Path | None, jobs: in
     _dump(out / "clip_metrics.json", {k: {kk: (round(v, 4) if isinstance(v, float) else v) for kk, v in m.items()}
                                       for k, m in sorted(clip_metrics.items())})
     _dump(out / "junctions.json", cands)
+    t0 = time.time()
+    extra = extra_windows.write(out, sequences, motion, joints_function(body), labels, _log)
+    timings["extra_windows_s"] = round(time.time() - t0, 1)
+    _log(f"extra windows: {sum(sum(v.values()) for v in extra['continuation'].values())} continuations, "
+         f"{sum(extra['synthetic'].values())} synthetic transitions ({timings['extra_windows_s']:.0f} s)")
     build_s = time.time() - t_start
     _log(f"wrote {out} ({motion.shape[0]} frames, {len(wins)} windows) in {build_s:.0f} s")
     timings["build_s"] = round(build_s, 1)
@@ -326,6 +331,27 @@ def _dump(path: Path, obj) -> None:
     path.write_text(json.dumps(obj, indent=None, separators=(",", ":"), sort_keys=True) + "\n")
 
 
+def joints_function(body):
+    """frames (N, 315) -> joint positions (N, 52, 3) of the body (FK), for the splice match."""
+    import torch
+
+    from ..geometry.kinematics import forward_kinematics_frames
+    rest = torch.as_tensor(body.rest_joints, dtype=torch.float64)
+
+    def joints(frames: np.ndarray) -> np.ndarray:
+        return forward_kinematics_frames(torch.from_numpy(np.asarray(frames, dtype=np.float64)), rest,
+                                         list(body.parents))[1].numpy()
+    return joints
+
+
+def extras_only(out: Path, body_path: Path) -> dict:
+    """Add continuation / synthetic windows to an existing corpus folder (export/data/extra_windows.py)."""
+    from ..body.asset import load_body
+    from .corpus_data import load_corpus
+    c = load_corpus(out)
+    return extra_windows.write(out, c.sequences, c.motion, joints_function(load_body(body_path)), c.labels, _log)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m export corpus", description=__doc__.splitlines()[0])
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA)
@@ -335,6 +361,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-reports", action="store_true")
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
                     help="worker processes for retargeting (default: min(2, CPUs)); the output does not depend on it")
+    ap.add_argument("--extras-only", action="store_true",
+                    help="only (re)write the continuation and synthetic windows of an existing corpus in --out")
     args = ap.parse_args(argv)
+    if args.extras_only:
+        print(json.dumps(extras_only(args.out, args.body)))
+        return 0
     build(args.data, args.out, args.body, None if args.no_reports else args.reports, args.jobs)
     return 0

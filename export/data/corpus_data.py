@@ -62,6 +62,9 @@ class Corpus:
     labels: list[str]
     styles: list[str]
     info: dict
+    continuation: list[dict] = None  # continuation.json (training only; export/data/extra_windows.py)
+    synthetic: list[dict] = None     # synthetic.json (training only), motion in synthetic_motion
+    synthetic_motion: np.ndarray = None  # (F_syn, 315) float32
 
     def label_id(self, name: str) -> int:
         try:
@@ -86,6 +89,29 @@ class Corpus:
         return WindowSample(i, np.array(m, dtype=np.float32), w["len_p"], w["len_t"], w["len_c"],
                             self.label_id(w["label_p"]), self.label_id(w["label_c"]), self.style_id(w["style"]),
                             float(w["gap_root_cm"]), bool(w["mirrored"]))
+
+    def extra_window(self, kind: str, i: int) -> WindowSample:
+        """Row i of the continuation or synthetic windows (training only, never in the evaluation)."""
+        rows = self.extra_rows(kind)
+        w = rows[i]
+        length = w["len_p"] + w["len_t"] + w["len_c"]
+        src = self.synthetic_motion if kind == "synthetic" else self.sequence_motion(w["seq"])
+        m = src[w["start"]: w["start"] + length]
+        return WindowSample(i, np.array(m, dtype=np.float32), w["len_p"], w["len_t"], w["len_c"],
+                            self.label_id(w["label_p"]), self.label_id(w["label_c"]), self.style_id(w["style"]),
+                            float(w["gap_root_cm"]), bool(w["mirrored"]))
+
+    def extra_rows(self, kind: str) -> list[dict]:
+        rows = {"continuation": self.continuation, "synthetic": self.synthetic}.get(kind, False)
+        if rows is False:
+            raise CorpusError(f"corpus_data: extra window kind must be continuation or synthetic, got {kind!r}")
+        if rows is None:
+            raise CorpusError(f"corpus_data: {self.path} has no {kind}.json (rebuild with `python -m export corpus` "
+                              "or add them with `python -m export corpus --extras-only`)")
+        return rows
+
+    def extra_indices(self, kind: str, split: str | None = None, mirrored: bool | None = None) -> list[int]:
+        return self._select(self.extra_rows(kind), split, mirrored)
 
     def segment(self, i: int, max_len: int | None = None, crop: str = "center") -> SegmentSample:
         """Single-action segment i; longer than max_len -> cropped (crop: start | center | end)."""
@@ -162,6 +188,11 @@ def load_corpus(path: str | Path = DEFAULT_PATH, mmap: bool = True) -> Corpus:
     labels = _read_json(p / "labels.json")
     c = Corpus(p, motion, _read_json(p / "sequences.json"), _read_json(p / "windows.json"),
                _read_json(p / "segments.json"), labels["labels"], labels["styles"], _read_json(p / "build_info.json"))
+    if (p / "continuation.json").exists():
+        c.continuation = _read_json(p / "continuation.json")
+    if (p / "synthetic.json").exists():
+        c.synthetic = _read_json(p / "synthetic.json")
+        c.synthetic_motion = np.load(p / "synthetic_motion.npy", mmap_mode="r" if mmap else None)
     for s in c.sequences:
         if s["start"] < 0 or s["start"] + s["length"] > motion.shape[0]:
             raise CorpusError(f"corpus_data: sequence {s['id']} [{s['start']}, +{s['length']}) outside motion.npy "

@@ -282,9 +282,44 @@ def to_markdown(r: dict) -> str:
                f"{t.get('load_average_end', '?')}): target under 20 min {'met' if t['build_s'] < 1200 else 'not met'}. "
                "Two builds give byte-identical files (export/tests/data/test_corpus_data.py builds the test corpus in one "
                "process and with two workers and compares every file).", ""]
+    md += extra_markdown(r.get("extra_windows"))
     md += ["## Licence", "", "The motion is the Bandai-Namco Research Motion Dataset, CC BY-NC 4.0 (non-commercial, "
            "attribution). Anything trained on this corpus carries the same terms. Credit:", "", f"> {r['attribution']}", ""]
     return "\n".join(md)
+
+
+def extra_summary(corpus: Path) -> dict | None:
+    """Counts of the training-only windows (export/data/extra_windows.py), or None if the folder has none."""
+    if not (corpus / "continuation.json").exists() or not (corpus / "synthetic.json").exists():
+        return None
+    from .extra_windows import counts
+    cont, syn = _load(corpus, "continuation.json"), _load(corpus, "synthetic.json")
+    out = counts(cont, syn)
+    out["synthetic_match_cost_m2"] = _pct([r["match_cost"] for r in syn]) if syn else {}
+    return out
+
+
+def extra_markdown(e: dict | None) -> list[str]:
+    if not e:
+        return []
+    from .extra_windows import CONTINUATION_PER_LABEL, MAX_JUNCTION_GAP_CM, SYNTHETIC_PER_PAIR
+    from .splice import BLEND
+    rows = [[lab, v.get("train", 0), v.get("val", 0)] for lab, v in e["continuation"].items()]
+    md = ["## Training-only windows (issue #15: continuations and synthesized transitions)", "",
+          "Written to continuation.json, synthetic.json and synthetic_motion.npy beside windows.json, which the "
+          "evaluation reads; neither kind is ever evaluated (export/data/extra_windows.py). Junction windows whose "
+          f"clip gap is above {MAX_JUNCTION_GAP_CM} cm (root or pose) are left out of training.", "",
+          f"Continuation windows (a long single-label segment cut at seeded arbitrary frames, label_p = label_c; "
+          f"about {CONTINUATION_PER_LABEL} per label where the segments allow; train and val sequences only):", "",
+          _table(rows, ["label", "train", "val"]), "",
+          f"Synthesized transitions (train only, flagged `synthetic`): pose-matched splices of two training segments "
+          f"(feet, wrists, pelvis height and foot velocities matched in each frame's facing frame; facing and "
+          f"position aligned; a {BLEND}-frame inertialization blend), {SYNTHETIC_PER_PAIR} per ordered label pair, "
+          f"{e['synthetic_pairs']} pairs:", "",
+          _table([[k, v] for k, v in e["synthetic"].items()], ["kind", "windows"]), ""]
+    if e.get("synthetic_match_cost_m2"):
+        md += [f"Match cost (squared feature distance at the cut, m^2) percentiles: {e['synthetic_match_cost_m2']}.", ""]
+    return md
 
 
 def write_reports(corpus: Path, reports: Path, timings: dict | None = None) -> dict:
@@ -292,6 +327,7 @@ def write_reports(corpus: Path, reports: Path, timings: dict | None = None) -> d
     if timings is None and (reports / "corpus.json").exists():
         timings = json.loads((reports / "corpus.json").read_text()).get("build", {}).get("timings_s")
     r = summarize(corpus, timings)
+    r["extra_windows"] = extra_summary(corpus)
     (reports / "corpus.json").write_text(json.dumps(r, indent=1, sort_keys=True) + "\n")
     (reports / "corpus.md").write_text(to_markdown(r))
     return r
