@@ -25,6 +25,7 @@ Tensor = torch.Tensor
 @dataclass
 class ActorConfig(ModelConfig):
     """Everything that rebuilds an ACTOR model; saved inside every checkpoint."""
+    foot_contact: bool = False   # training: foot velocity ~ 0 where the real foot is planted (issue #15)
     kind: str = field(default="actor", init=False)
 
 

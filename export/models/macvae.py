@@ -11,7 +11,9 @@ Output time f (the model's output, f = t - l_p): [T (l_t) | S_c (l_c) | zeros].
 - CurrNet (prior of z_c): learnable mu/logvar tokens per label (plus per style with use_style).
 - shared_latent: one latent for [T, S_c]: posterior = mean over both, prior = PrevNet + CurrNet.
 - Decoder: memory = z_p for f < l_t, z_c for l_t <= f < l_t+l_c (key padding beyond); queries = the
-  layered sinusoidal encoding; causal Transformer decoder; causal temporal conv to 315.
+  layered sinusoidal encoding; causal Transformer decoder; causal temporal conv to 315. With
+  seam_offset the conv's output is a residual added to the last S_p frame (the canonical anchor), so a
+  zero residual continues exactly where S_p ends.
 - Postprocessor: one conv (kernel 5 frames x 315) over [S_p, T~, S_c~, last frame repeated] in
   window time; the S_p part is dropped from the output.
 """
@@ -29,7 +31,7 @@ from .config import ModelConfig
 
 Tensor = torch.Tensor
 
-CANONS = ("face_front", "zero")
+CANONS = ("face_front", "face_front_xy", "zero")
 
 
 @dataclass
@@ -40,7 +42,14 @@ class MACVAEConfig(ModelConfig):
     layered_pe: bool = True
     prevnet_frames: Union[int, str] = 4   # 4 | "all"
     shared_latent: bool = False
-    canon: str = "face_front"    # "face_front" | "zero": how training/generation canonicalize
+    canon: str = "face_front"    # "face_front" | "face_front_xy" (height kept) | "zero": how training/generation canonicalize
+    # issue #15 flags (defaults = the behaviour before them, so older checkpoints and manifests load as they were;
+    # the train command's defaults are the measured choices, docs in export/training/train.py)
+    seam_offset: bool = False    # decode [T, S_c] as residuals on the last S_p frame (a structural seam)
+    prior_loss: bool = False     # training also decodes from a PRIOR sample: reconstruction + seam terms on it
+    foot_contact: bool = False   # training: foot velocity ~ 0 where the real foot is planted
+    accel_matched: bool = False  # training: acceleration L1 against the real one in m/s^2 (not the official m/frame^2 smoothness)
+    kl_ramp: bool = False        # training: KL weight ramps from WEIGHTS.kl to WEIGHTS.kl_final (losses.kl_weight)
     kind: str = field(default="macvae", init=False)
 
     D_MODEL_MULTIPLE: ClassVar[int] = 4  # the layered encoding: two halves of sinusoid pairs
@@ -136,6 +145,13 @@ class MACVAE(nn.Module):
         picked = picked * (idx >= 0)[..., None].to(prev.dtype)
         return picked.reshape(b, k * fd)  # (B, k, 315) -> (B, k*315)
 
+    @staticmethod
+    def anchor_frame(prev: Tensor, prev_len: Tensor) -> Tensor:
+        """The last S_p frame prev[b, prev_len[b] - 1] -> (B, 315)."""
+        b, _, fd = prev.shape
+        idx = (prev_len - 1).clamp(min=0)[:, None, None].expand(b, 1, fd)  # (B, 1, 315)
+        return torch.gather(prev, 1, idx)[:, 0]
+
     def prior(self, prev: Tensor, prev_len: Tensor, action: Tensor, style: Tensor) -> tuple[Tensor, Tensor]:
         """PrevNet + CurrNet: -> mu, logvar (B, K, D)."""
         s = self.prevnet_frames(prev, prev_len)
@@ -166,6 +182,8 @@ class MACVAE(nn.Module):
         self_mask = L.padding_mask(valid, w) + L.causal_mask(f)
         h = self.decoder(queries, memory, self_mask, L.padding_mask(valid, w))
         out = self.dec_out(h)  # (B, W, 315) output time
+        if c.seam_offset:
+            out = out + self.anchor_frame(prev, prev_len)[:, None, :]  # (B, 315) -> (B, 1, 315) broadcast over W
         # postprocessor over [S_p, T~, S_c~, last generated frame repeated] in window time
         t = f
         src = (t - prev_len[:, None]).clamp(min=0)

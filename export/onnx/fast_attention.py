@@ -107,6 +107,8 @@ class FastMACVAE(_FastForm, MACVAE):
             x = layer.norm2(x + folded_cross_attention(layer.cross_attn, x, mem, log_count))
             x = _ff(layer, x)
         out = self.dec_out(self.decoder.norm(x))  # (B, L, 315) output time
+        if c.seam_offset:
+            out = out + self.anchor_frame(prev, prev_len)[:, None, :]  # residual on the last S_p frame
         # postprocessor on output frames 0..L-1, i.e. window time prev_len + f, with its reach r:
         # seq_padded[t] = seq[clamp(t, 0, W-1)] (replicate), seq[t] = prev[t] (t < prev_len) or
         # out[min(t - prev_len, n-1)]; exact when prev_len + n <= W.

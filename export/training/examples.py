@@ -32,12 +32,13 @@ class Data:
     prev_action: Tensor
     action: Tensor
     style: Tensor
+    synthetic: Tensor | None = None  # (N,) bool: a synthesized transition (export/data/extra_windows.py)
 
     def __len__(self) -> int:
         return self.frames.shape[0]
 
     def take(self, idx: Tensor) -> "Data":
-        return Data(*(getattr(self, k)[idx] for k in self.__dataclass_fields__))
+        return Data(*(None if getattr(self, k) is None else getattr(self, k)[idx] for k in self.__dataclass_fields__))
 
 
 def _zero_tail(frames: Tensor, length: Tensor) -> Tensor:
@@ -47,9 +48,7 @@ def _zero_tail(frames: Tensor, length: Tensor) -> Tensor:
 
 def canonical_windows(frames: Tensor, prev_len: Tensor, total_len: Tensor, canon: str) -> Tensor:
     """World windows (N, W, 315) -> canonical about frame prev_len-1; frames from total_len on = 0."""
-    fn = {"face_front": canon_mod.face_front, "zero": canon_mod.zero}.get(canon)
-    if fn is None:
-        raise ValueError(f"examples.canonical_windows: canon must be 'face_front' or 'zero', got {canon!r}")
+    fn = canon_mod.canonicalizer(canon)
     return _zero_tail(fn(frames, prev_len - 1).frames.float(), total_len)
 
 
@@ -113,19 +112,28 @@ def _stack(motions: list[np.ndarray], window: int) -> Tensor:
 
 
 def corpus_data(corpus, kind: str, split: str, canon: str = "face_front", mirrored: bool | None = None,
-                window: int = 120) -> Data:
+                window: int = 120, extra: tuple[str, ...] = (), max_junction_gap_cm: float | None = None) -> Data:
     """Canonical examples of one split of an export.data.corpus_data Corpus (docs/corpus_format.md).
 
-    macvae: every [S_p, T, S_c] window. actor: every single-action segment of >= ACTOR_MIN_LEN frames,
+    macvae: every [S_p, T, S_c] window (junction windows with a clip gap above max_junction_gap_cm left
+    out), plus the `extra` kinds of export/data/extra_windows.py (continuation, synthetic) of that split. actor: every single-action segment of >= ACTOR_MIN_LEN frames,
     cropped to the window at its centre, plus start and end crops of segments longer than 1.5 windows."""
     if kind == "macvae":
-        ws = [corpus.window(i) for i in corpus.window_indices(split, mirrored)]
+        from ..data.extra_windows import junction_ok
+        ws = [corpus.window(i) for i in corpus.window_indices(split, mirrored)
+              if max_junction_gap_cm is None or junction_ok(corpus.windows[i], max_junction_gap_cm)]
+        flags = [False] * len(ws)
+        for k in extra:
+            more = [corpus.extra_window(k, i) for i in corpus.extra_indices(k, split, mirrored)]
+            ws += more
+            flags += [k == "synthetic"] * len(more)
+        syn = torch.tensor(flags, dtype=torch.bool)
         if not ws:
             raise ValueError(f"examples.corpus_data: no {split} windows (mirrored={mirrored})")
         lp, lt, lc = (torch.tensor([getattr(w, k) for w in ws]) for k in ("len_p", "len_t", "len_c"))
         frames = canonical_windows(_stack([w.motion for w in ws], window), lp, lp + lt + lc, canon)
         return Data(frames, lp, lt, lc, torch.tensor([w.label_p for w in ws]),
-                    torch.tensor([w.label_c for w in ws]), torch.tensor([w.style for w in ws]))
+                    torch.tensor([w.label_c for w in ws]), torch.tensor([w.style for w in ws]), syn)
     if kind != "actor":
         raise ValueError(f"examples.corpus_data: kind must be 'macvae' or 'actor', got {kind!r}")
     samples = []

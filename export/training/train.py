@@ -36,29 +36,39 @@ PRESETS = {  # name -> (d_model, n_heads, enc_layers, dec_layers, ff)
 
 
 def step_losses(model, batch: Data, body: losses.BodyVertices, eps_zero: bool = False) -> dict[str, Tensor]:
-    """Forward + the named loss terms for one batch."""
-    kind = model.config.kind
-    if kind == "macvae":
-        mu_shape = (batch.frames.shape[0], 1 if model.config.shared_latent else 2, model.config.latent)
+    """Forward + the named loss terms for one batch (which terms: the model config's flags)."""
+    cfg = model.config
+    if cfg.kind == "macvae":
+        mu_shape = (batch.frames.shape[0], 1 if cfg.shared_latent else 2, cfg.latent)
         eps = torch.zeros(mu_shape) if eps_zero else None
         out = model(batch.frames, batch.prev_len, batch.trans_len, batch.curr_len, batch.prev_action,
                     batch.action, batch.style, eps=eps)
-        w = batch.frames.shape[1]
+        b, w, fd = batch.frames.shape
         n = batch.trans_len + batch.curr_len
         f = torch.arange(w)[None, :]
         src = (f + batch.prev_len[:, None]).clamp(max=w - 1)  # output frame f <- window frame l_p + f
-        target = torch.gather(batch.frames, 1, src[..., None].expand(-1, -1, batch.frames.shape[2]))
+        target = torch.gather(batch.frames, 1, src[..., None].expand(-1, -1, fd))  # (B, W, 315)
         valid = f < n[:, None]
         ctx_idx = (batch.prev_len[:, None] - 2 + torch.arange(2)[None, :]).clamp(min=0)  # last 2 S_p frames
-        context = torch.gather(batch.frames, 1, ctx_idx[..., None].expand(-1, -1, batch.frames.shape[2]))
+        context = torch.gather(batch.frames, 1, ctx_idx[..., None].expand(-1, -1, fd))  # (B, 2, 315)
         target = target * valid[..., None].to(target.dtype)
     else:
-        eps = torch.zeros(batch.frames.shape[0], model.config.latent) if eps_zero else None
+        eps = torch.zeros(batch.frames.shape[0], cfg.latent) if eps_zero else None
         out = model(batch.frames, batch.curr_len, batch.action, batch.style, eps=eps)
         target, context = batch.frames, None
         valid = torch.arange(batch.frames.shape[1])[None, :] < batch.curr_len[:, None]
-    terms = losses.motion_losses(out["motion"], target, valid, body, context=context)
+    terms = losses.motion_losses(out["motion"], target, valid, body, context=context,
+                                 accel_matched=getattr(cfg, "accel_matched", False),
+                                 foot_contact=cfg.foot_contact)
     terms["kl"] = losses.kl_divergence(out["post_mu"], out["post_logvar"], out["prior_mu"], out["prior_logvar"])
+    if cfg.kind == "macvae" and cfg.prior_loss:
+        keep = (f < batch.prev_len[:, None])[..., None].to(batch.frames.dtype)  # (B, W, 1): S_p only
+        prev = batch.frames * keep
+        shape = (b, cfg.latent)
+        z_p, z_c = (torch.zeros(shape), torch.zeros(shape)) if eps_zero else (torch.randn(shape), torch.randn(shape))
+        prior_motion = model.sample(prev, batch.prev_len, batch.trans_len, batch.curr_len, batch.action,
+                                    batch.style, z_p, z_c)  # (B, W, 315) output time
+        terms.update(losses.prior_terms(prior_motion, target, context[:, -1], valid, body))
     return terms
 
 
@@ -83,14 +93,18 @@ def _log(run_dir: str, record: dict, name: str = "log.txt") -> None:
     print(line, flush=True)
 
 
-def mean_target_frame(data: Data) -> Tensor:
+def mean_target_frame(data: Data, offset: bool = False) -> Tensor:
     """The mean of the frames a model must produce (MACVAE: [T, S_c] of each window; ACTOR: the
-    segment), (315,)."""
+    segment), (315,); offset: the mean of each frame minus its window's last S_p frame (seam_offset)."""
     w = data.frames.shape[1]
     t = torch.arange(w)[None, :]  # (1, W)
     start = data.prev_len[:, None]
     valid = (t >= start) & (t < start + data.trans_len[:, None] + data.curr_len[:, None])  # (N, W)
-    return data.frames[valid].mean(0)
+    frames = data.frames
+    if offset:
+        idx = (data.prev_len - 1).clamp(min=0)[:, None, None].expand(-1, 1, frames.shape[2])  # (N, 1, 315)
+        frames = frames - torch.gather(frames, 1, idx)
+    return frames[valid].mean(0)
 
 
 def init_output_bias(model, mean_frame: Tensor) -> None:
@@ -131,7 +145,7 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
                 os.remove(os.path.join(run_dir, name))
         model = build_model(model_config)
         if mean_init:
-            init_output_bias(model, mean_target_frame(train_data))
+            init_output_bias(model, mean_target_frame(train_data, getattr(model_config, "seam_offset", False)))
         opt = torch.optim.AdamW(model.parameters(), lr=lr)
         n_params = sum(p.numel() for p in model.parameters())
         _log(run_dir, {"event": "start", "config": model_config.to_dict(), "params": n_params,
@@ -143,12 +157,15 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
 
     labels = list(model.config.labels)
     pair_counts: dict[str, int] = {}
-    if model.config.kind == "macvae":  # what the bundle's pairs_seen must describe
-        for a, b in zip(train_data.prev_action.tolist(), train_data.action.tolist()):
+    pair_synthetic: dict[str, int] = {}
+    if model.config.kind == "macvae":  # what the bundle's pairs_seen must describe (real / synthetic)
+        syn = train_data.synthetic.tolist() if train_data.synthetic is not None else [False] * len(train_data)
+        for a, b, is_syn in zip(train_data.prev_action.tolist(), train_data.action.tolist(), syn):
             key = f"{labels[a]}|{labels[b]}"
-            pair_counts[key] = pair_counts.get(key, 0) + 1
+            counts = pair_synthetic if is_syn else pair_counts
+            counts[key] = counts.get(key, 0) + 1
     data_info = {"train_examples": len(train_data), "val_examples": len(val_data), "pairs": pair_counts,
-                 **(extra_info or {})}
+                 "pairs_synthetic": pair_synthetic, **(extra_info or {})}
 
     def save():
         save_checkpoint(ckpt, model, {"optimizer": opt.state_dict(), "step": step, "elapsed_s": elapsed,
@@ -169,7 +186,7 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
         batch = train_data.take(order[pos:pos + batch_size])
         pos += batch_size
         terms = step_losses(model, batch, body)
-        loss = losses.total(terms)
+        loss = losses.total(terms, kl=losses.kl_weight(elapsed / budget, getattr(model.config, "kl_ramp", False)))
         if not torch.isfinite(loss):
             raise FloatingPointError(f"train: loss is {loss.item()} at step {step}: {({k: float(v) for k, v in terms.items()})}")
         opt.zero_grad(set_to_none=True)
@@ -216,10 +233,12 @@ def make_config(args, labels: list[str], styles: list[str]):
     common = dict(labels=labels, styles=styles, use_style=args.use_style, d_model=d, n_heads=h,
                   enc_layers=le, dec_layers=ld, ff=ff, dropout=args.dropout)
     if args.kind == "actor":
-        return ActorConfig(**common)
+        return ActorConfig(**common, foot_contact=args.foot_contact)
     pf = args.prevnet_frames
     return MACVAEConfig(**common, canon=args.canon, shared_latent=args.shared_latent,
-                        prevnet_frames=pf if pf == "all" else int(pf))
+                        prevnet_frames=pf if pf == "all" else int(pf), seam_offset=args.seam_offset,
+                        prior_loss=args.prior_loss, foot_contact=args.foot_contact,
+                        accel_matched=args.accel_matched, kl_ramp=args.kl_ramp)
 
 
 def main(argv=None) -> None:
@@ -239,7 +258,20 @@ def main(argv=None) -> None:
     ap.add_argument("--dropout", type=float, default=0.0,
                     help="official 0.1; 0 by default here: short CPU budgets, and CPU dropout costs ~15%% of a step")
     ap.add_argument("--use-style", action="store_true")
-    ap.add_argument("--canon", choices=["face_front", "zero"], default="face_front")
+    ap.add_argument("--canon", choices=["face_front", "face_front_xy", "zero"], default="face_front_xy",
+                    help="face_front_xy (default, issue #15): face-front keeping the absolute height")
+    flag = argparse.BooleanOptionalAction
+    ap.add_argument("--seam-offset", action=flag, default=True, help="MACVAE: decode residuals on the last S_p frame")
+    ap.add_argument("--prior-loss", action=flag, default=True, help="MACVAE: reconstruction + seam terms on a prior decode")
+    ap.add_argument("--foot-contact", action=flag, default=True, help="foot velocity ~ 0 where the real foot is planted")
+    ap.add_argument("--accel-matched", action=flag, default=True, help="MACVAE: acceleration L1 vs the real one, m/s^2")
+    ap.add_argument("--kl-ramp", action=flag, default=True, help="MACVAE: KL weight ramps to WEIGHTS.kl_final")
+    ap.add_argument("--extra-windows", default="continuation,synthetic",
+                    help="MACVAE: training windows beside the real boundaries (comma list of continuation, "
+                         "synthetic; '' for none)")
+    ap.add_argument("--max-junction-gap-cm", type=float, default=None,
+                    help="MACVAE: leave out junction windows whose clip gap exceeds this (default: "
+                         "export.data.extra_windows.MAX_JUNCTION_GAP_CM)")
     ap.add_argument("--prevnet-frames", default="4", help="4 or 'all'")
     ap.add_argument("--shared-latent", action="store_true")
     ap.add_argument("--batch-size", type=int, default=16)
@@ -271,8 +303,13 @@ def main(argv=None) -> None:
             if saved.get("kind") != args.kind:
                 raise SystemExit(f"train: run {args.name!r} holds a {saved.get('kind')} checkpoint, not {args.kind}")
             canon = saved.get("canon", canon)
-        tr = corpus_data(corpus, args.kind, "train", canon, mirrored=None)
-        va = corpus_data(corpus, args.kind, "val", canon, mirrored=None)
+        extra = tuple(k for k in args.extra_windows.split(",") if k) if args.kind == "macvae" else ()
+        from ..data.extra_windows import MAX_JUNCTION_GAP_CM
+        gap = args.max_junction_gap_cm if args.max_junction_gap_cm is not None else MAX_JUNCTION_GAP_CM
+        tr = corpus_data(corpus, args.kind, "train", canon, mirrored=None, extra=extra, max_junction_gap_cm=gap)
+        # validation: the real boundaries and (if used) the continuations of the val split
+        va = corpus_data(corpus, args.kind, "val", canon, mirrored=None,
+                         extra=tuple(k for k in extra if k == "continuation"), max_junction_gap_cm=gap)
         if len(va) > args.val_windows:
             va = va.take(torch.randperm(len(va), generator=torch.Generator().manual_seed(0))[:args.val_windows])
         source = args.corpus
@@ -280,4 +317,5 @@ def main(argv=None) -> None:
     cfg = make_config(args, labels, styles)
     train(cfg, tr, va, body, run_dir, args.minutes, args.batch_size, args.lr, args.seed, args.resume,
           val_every_s=args.val_every, extra_info={"data": source, "vertices": args.vertices,
-                                                   "threads": args.threads}, mean_init=not args.no_mean_init)
+                                                   "threads": args.threads,
+                                                   "extra_windows": args.extra_windows if args.kind == "macvae" else ""}, mean_init=not args.no_mean_init)

@@ -35,7 +35,12 @@ def test_the_bundled_runs_configs_rebuild(bundled, kind, cls):
     saved = bundled[kind]["config"]
     config = config_from_dict(saved)
     assert type(config) is cls and config.kind == kind
-    assert config.to_dict() == saved and list(config.to_dict()) == list(saved)  # same keys, same order
+    d = config.to_dict()
+    # same keys in the same order, except flags added after that bundle was made, which rebuild at their
+    # defaults (the behaviour the bundle was trained with)
+    added = [k for k in d if k not in saved]
+    assert {k: d[k] for k in saved} == saved and [k for k in d if k in saved] == list(saved)
+    assert all(d[f.name] == f.default for f in fields(cls) if f.name in added)
     assert config.latent == bundled[kind]["latent"] and tuple(saved["labels"]) == config.labels
     inputs = {i["name"]: i["shape"] for i in bundled[kind]["inputs"]}
     assert inputs["z_p" if kind == "macvae" else "z"] == ["B", config.latent]
@@ -50,9 +55,10 @@ def test_a_checkpoint_with_the_bundled_config_loads(bundled, tmp_path, one_threa
         model = build_model(config_from_dict(entry["config"]))
         save_checkpoint(str(tmp_path / f"{kind}.pt"), model)
         state = torch.load(tmp_path / f"{kind}.pt", weights_only=False)
-        assert state["kind"] == kind and state["config"] == entry["config"]
+        saved = {k: state["config"][k] for k in entry["config"]}  # flags added later: at their defaults
+        assert state["kind"] == kind and saved == entry["config"]
         again, config = load_checkpoint(str(tmp_path / f"{kind}.pt"))
-        assert config.to_dict() == entry["config"]
+        assert config.to_dict() == state["config"]
         for (k, a), (k2, b) in zip(model.state_dict().items(), again.state_dict().items()):
             assert k == k2 and torch.equal(a, b)
 

@@ -159,3 +159,34 @@ def test_bad_config_errors():
         MACVAEConfig(labels=("a",), canon="yaw")
     with pytest.raises(ValueError, match="MACVAEConfig.*prevnet_frames"):
         MACVAEConfig(labels=("a",), prevnet_frames=0)
+
+
+def test_seam_offset_zero_residual_reproduces_the_last_prev_frame():
+    """seam_offset: with the decoder's output layer at zero, every generated frame is the last S_p frame."""
+    m = tiny(seam_offset=True)
+    with torch.no_grad():
+        m.dec_out.conv.weight.zero_()
+        m.dec_out.conv.bias.zero_()
+    prev, lp, lt, lc, act, st, zp, zc = inputs()
+    out = m.generate(prev, lp, lt, lc, act, st, zp, zc)
+    for i in range(3):
+        n = int(lt[i] + lc[i])
+        anchor = prev[i, int(lp[i]) - 1]
+        assert torch.allclose(out[i, :n], anchor.expand(n, -1), atol=1e-5)
+    plain = tiny(seam_offset=False)
+    plain.load_state_dict(m.state_dict())
+    out2 = plain.generate(prev, lp, lt, lc, act, st, zp, zc)
+    assert out2[0, 0].abs().max() < 1e-5  # without the flag the same weights give zeros, not the anchor
+
+
+def test_issue15_flags_round_trip_and_old_configs_load_with_old_behaviour():
+    c = MACVAEConfig(labels=("a", "b"), seam_offset=True, prior_loss=True, foot_contact=True,
+                     accel_matched=True, kl_ramp=True, canon="face_front_xy")
+    assert MACVAEConfig.from_dict(c.to_dict()) == c
+    old = {k: v for k, v in c.to_dict().items()
+           if k not in ("seam_offset", "prior_loss", "foot_contact", "accel_matched", "kl_ramp")}
+    old["canon"] = "face_front"
+    o = MACVAEConfig.from_dict(old)
+    assert (o.seam_offset, o.prior_loss, o.foot_contact, o.accel_matched, o.kl_ramp) == (False,) * 5
+    with pytest.raises(ValueError, match="canon must be one of"):
+        MACVAEConfig(labels=("a",), canon="upright")

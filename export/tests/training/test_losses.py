@@ -113,3 +113,66 @@ def test_bad_shapes():
         losses.motion_losses(t, t[:, :4], torch.ones(1, 5, dtype=torch.bool), body)
     with pytest.raises(ValueError, match="losses.motion_losses: valid"):
         losses.motion_losses(t, t, torch.ones(1, 5), body)
+
+
+def walking_motion(b, l, speed):
+    """Rest body translating along +x at `speed` m/s (every joint, the feet included, moves)."""
+    f = rest_motion(b, l)
+    f[..., 312] = torch.arange(l, dtype=f.dtype) * speed / losses.FPS
+    return f
+
+
+def test_foot_loss_zero_when_planted_feet_stay_and_speed_when_they_slide():
+    body = tiny_body()
+    still = rest_motion(2, 20)
+    valid = torch.ones(2, 20, dtype=torch.bool)
+    t = losses.motion_losses(still, still, valid, body, foot_contact=True)
+    assert float(t["foot"]) == 0.0
+    slide = walking_motion(2, 20, 1.0)  # predicted feet glide at 1 m/s where the real ones are planted
+    t = losses.motion_losses(slide, still, valid, body, foot_contact=True)
+    assert float(t["foot"]) == pytest.approx(1.0, rel=1e-4)
+    # a real foot moving faster than CONTACT_SPEED is not planted: nothing to penalize
+    fast = walking_motion(2, 20, 2.0)
+    assert float(losses.motion_losses(still, fast, valid, body, foot_contact=True)["foot"]) == 0.0
+
+
+def test_accel_ms2_matches_the_real_acceleration_and_prices_a_pop():
+    body = tiny_body()
+    valid = torch.ones(1, 30, dtype=torch.bool)
+    walk = walking_motion(1, 30, 1.0)
+    t = losses.motion_losses(walk, walk, valid, body, accel_matched=True)
+    assert "accel" not in t and float(t["accel_ms2"]) < 1e-6  # constant velocity is not penalized
+    pop = walk.clone()
+    pop[:, 15:, 312] += 0.035  # a 3.5 cm one-frame pop
+    a = float(losses.motion_losses(pop, walk, valid, body, accel_matched=True)["accel_ms2"])
+    # two second differences of 0.035 m x 400 = 14 m/s^2, averaged over the 28 frames
+    assert a == pytest.approx(2 * 14.0 / 28, rel=1e-3)
+
+
+def test_seam_loss_prices_a_pop_and_a_freeze_after_the_seam():
+    body = tiny_body()
+    walk = walking_motion(1, 10, 1.0)
+    last_prev = walk[:, 0]
+    target = walk[:, 1:]
+    valid = torch.ones(1, 9, dtype=torch.bool)
+    assert float(losses.seam_loss(target, target, last_prev, valid, body)) < 1e-7
+    frozen = last_prev[:, None].expand(1, 9, 315).clone()  # the body stops at the seam
+    popped = target.clone()
+    popped[..., 312] += 0.035
+    f, p = (float(losses.seam_loss(x, target, last_prev, valid, body)) for x in (frozen, popped))
+    # L1 per axis (x only moves, so / 3): the pop's position error on every frame, its velocity on frame 0
+    assert p == pytest.approx(0.035 / 3 + 0.035 * losses.FPS / (3 * losses.SEAM_FRAMES) / losses.SEAM_VEL_SCALE, rel=1e-3)
+    # the freeze: 5 cm more missing each frame and 1 m/s of missing velocity on every frame
+    assert f == pytest.approx((0.05 + 0.10 + 0.15 + 0.20) / 4 / 3 + 1.0 / 3 / losses.SEAM_VEL_SCALE, rel=1e-3)
+
+
+def test_kl_weight_ramp_and_total_with_a_scheduled_kl():
+    w = losses.WEIGHTS
+    assert losses.kl_weight(0.3, ramp=False) == w.kl
+    assert losses.kl_weight(0.0, ramp=True) == w.kl
+    assert losses.kl_weight(losses.KL_RAMP_END, ramp=True) == pytest.approx(w.kl_final)
+    assert losses.kl_weight(1.0, ramp=True) == pytest.approx(w.kl_final)
+    terms = {"kl": torch.tensor(2.0), "foot": torch.tensor(1.0)}
+    assert float(losses.total(terms, kl=0.5)) == pytest.approx(1.0 + w.foot)
+    with pytest.raises(ValueError, match="unknown loss terms"):
+        losses.total({"kl_final": torch.tensor(1.0)})

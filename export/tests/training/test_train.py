@@ -70,3 +70,42 @@ def test_output_bias_starts_at_the_mean_target_frame(kind):
     # The 6D rows of every joint start on the data's side: the identity-like rest, never near zero.
     a1 = mean[:312].reshape(52, 6)[:, :3]
     assert float(a1.norm(dim=-1).min()) > 0.5
+
+
+ISSUE15 = dict(seam_offset=True, prior_loss=True, foot_contact=True, accel_matched=True, kl_ramp=True)
+
+
+def test_macvae_with_the_issue15_flags_trains_on_every_named_term(tmp_path):
+    """Each flag turns its term on (validation reports them); the run lowers the prior-path loss."""
+    tr = synthetic("macvae", 32, 3, seed=1)
+    va = synthetic("macvae", 8, 3, seed=2)
+    cfg = MACVAEConfig(labels=["a", "b", "c"], d_model=32, n_heads=4, enc_layers=1, dec_layers=1, ff=64,
+                       dropout=0.0, canon="face_front_xy", **ISSUE15)
+    res = train.train(cfg, tr, va, tiny_body(), str(tmp_path / "m"), minutes=5, batch_size=8, lr=2e-3,
+                      max_steps=15, log_every_s=0.0, val_every_s=1e9)
+    assert {"vertex", "pose", "accel_ms2", "foot", "prior_vertex", "seam", "kl"} <= set(res["val"])
+    assert "accel" not in res["val"]
+    curve = [json.loads(x) for x in (tmp_path / "m" / "curve.jsonl").read_text().splitlines()]
+    assert curve[-1]["val_prior_vertex"] < curve[0]["val_prior_vertex"]
+    _, config = load_checkpoint(str(tmp_path / "m" / "ckpt.pt"))
+    assert all(getattr(config, k) is True for k in ISSUE15) and config.canon == "face_front_xy"
+
+
+def test_pairs_are_recorded_real_and_synthetic_apart(tmp_path):
+    tr = synthetic("macvae", 16, 3, seed=1)
+    tr.synthetic = torch.arange(16) % 2 == 0
+    va = synthetic("macvae", 4, 3, seed=2)
+    cfg = MACVAEConfig(labels=["a", "b", "c"], d_model=32, n_heads=4, enc_layers=1, dec_layers=1, ff=64, dropout=0.0)
+    train.train(cfg, tr, va, tiny_body(), str(tmp_path / "p"), minutes=5, batch_size=8, max_steps=1,
+                log_every_s=0.0, val_every_s=1e9)
+    data = torch.load(tmp_path / "p" / "ckpt.pt", weights_only=False)["data"]
+    assert sum(data["pairs"].values()) == 8 and sum(data["pairs_synthetic"].values()) == 8
+
+
+def test_actor_foot_contact_term():
+    from export.models import Actor
+    tr = synthetic("actor", 8, 3, seed=1)
+    m = Actor(ActorConfig(labels=["a", "b", "c"], d_model=32, n_heads=4, enc_layers=1, dec_layers=1, ff=64,
+                          dropout=0.0, foot_contact=True))
+    terms = train.step_losses(m, tr, tiny_body())
+    assert "foot" in terms and torch.isfinite(terms["foot"])
