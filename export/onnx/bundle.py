@@ -205,14 +205,26 @@ def _training_record(ckpt: str) -> dict:
     return rec
 
 
+def pairs_seen(real: dict[str, int], synthetic: dict[str, int]) -> list[dict]:
+    """Manifest pairs_seen from the training record's "prev|next" counts: {prev, next, count, real,
+    synthetic}, count = real + synthetic windows (synthetic: spliced transitions, export/data/extra_windows.py).
+    The page says "learned from real transitions" where real > 0, "learned from synthesized transitions"
+    where only synthetic > 0 (manifests without the two fields: count is real)."""
+    out = []
+    for k in sorted(set(real) | set(synthetic)):
+        prev, nxt = k.split("|")
+        r, s = int(real.get(k, 0)), int(synthetic.get(k, 0))
+        out.append({"prev": prev, "next": nxt, "count": r + s, "real": r, "synthetic": s})
+    return out
+
+
 def with_training_record(stats: BundleStats, macvae_ckpt: str, actor_ckpt: str) -> BundleStats:
     """pairs_seen and trained_on from what the checkpoints record about their training data (when
     they do), so a corpus rebuilt after training does not misdescribe the models."""
     mac, act = _training_record(macvae_ckpt), _training_record(actor_ckpt)
     pairs = stats.pairs_seen
     if mac.get("pairs"):
-        pairs = [{"prev": k.split("|")[0], "next": k.split("|")[1], "count": int(v)}
-                 for k, v in sorted(mac["pairs"].items())]
+        pairs = pairs_seen(mac["pairs"], mac.get("pairs_synthetic") or {})
     trained_on = stats.trained_on
     if "train_examples" in mac and "train_examples" in act:
         trained_on = (f"Bandai-Namco-Research-Motiondataset 1 and 2 (CC BY-NC 4.0), retargeted to the CC0 "

@@ -2,7 +2,7 @@
  * The inspector: the selected chip's label, style, duration and transition (typed), seed, and the
  * Resample / Alternatives / Remove actions. Every change goes out as one `Edit`.
  */
-import { pairCount, type Manifest } from '../core/manifest';
+import { PAIR_SOURCE_TEXT, pairCount, pairSource, type Manifest } from '../core/manifest';
 import type { SegmentState } from '../core/multiact';
 import { MAX_TRANSITION, MIN_DURATION, maxDuration, transitionOf, type Edit, type Segment } from '../core/timeline';
 
@@ -133,14 +133,14 @@ export class Inspector {
     if (!seg) return;
     if (changed) this.alts.replaceChildren();
     this.title.textContent = `${index + 1}. ${seg.label}`;
-    const unseen = prevLabel !== null && this.m.pairsSeen.length > 0 && pairCount(this.m, prevLabel, seg.label) === 0;
+    const source = prevLabel === null ? 'unknown' : pairSource(this.m, prevLabel, seg.label);
     this.note.textContent = index === 0 && firstIsActor
       ? 'The first action comes from ACTOR (no transition).'
-      : unseen
-        ? `${prevLabel} \u2192 ${seg.label} never occurs in the training data: the transition is the model's guess, not learned.`
-        : prevLabel && this.m.pairsSeen.length === 0
+      : source === 'never'
+        ? `${prevLabel} \u2192 ${seg.label}: ${PAIR_SOURCE_TEXT.never} in training; the transition is the model's guess, not learned.`
+        : prevLabel && source === 'unknown'
           ? 'This model bundle does not list which pairs it saw in training.'
-          : prevLabel ? `${prevLabel} \u2192 ${seg.label} was seen ${pairCount(this.m, prevLabel, seg.label)} time(s) in training.` : '';
+          : prevLabel ? `${prevLabel} \u2192 ${seg.label}: ${PAIR_SOURCE_TEXT[source]} (${pairCount(this.m, prevLabel, seg.label)} training window(s)).` : '';
     if (state === 'error') this.note.textContent += ' This step failed; see the status line.';
     this.style.value = seg.style;
     this.duration.max = String(maxDuration(transitionOf(seg, this.m)));

@@ -8,7 +8,7 @@
  * It only renders what it is given and reports intents: edits go out through `edit`, the drag in
  * progress is ephemeral state kept here (never in the timeline or its history).
  */
-import { pairCount, type Manifest } from '../core/manifest';
+import { PAIR_SOURCE_TEXT, pairSource, type Manifest } from '../core/manifest';
 import type { SegmentState } from '../core/multiact';
 import { maxDuration, MIN_DURATION, transitionOf, type Edit, type Timeline } from '../core/timeline';
 import { labelColor } from './colors';
@@ -116,12 +116,16 @@ export class TimelineView {
       c.chip.setAttribute('aria-label', `${i + 1}: ${seg.label}, ${dur} frames, ${STATE_TEXT[st]}`);
       c.chip.tabIndex = selection === seg.id || (selection === null && i === 0) ? 0 : -1;
       const prev = i > 0 ? timeline.segments[i - 1].label : null;
-      const unseen = prev !== null && this.m.pairsSeen.length > 0 && pairCount(this.m, prev, seg.label) === 0;
+      const source = prev === null ? 'unknown' : pairSource(this.m, prev, seg.label);
+      const unseen = source === 'never';
       c.trans.classList.toggle('unseen', unseen);
+      c.trans.classList.toggle('synthetic', source === 'synthetic');
+      c.trans.dataset.pairSource = source;
       c.trans.title = tFrames === 0 ? '' : unseen
-        ? `${prev} \u2192 ${seg.label} never follows each other in the training data: this ${tFrames}-frame transition is the model's guess, not learned from examples.`
-        : `generated transition ${prev ?? 'standing'} \u2192 ${seg.label}: ${tFrames} frames (${STATE_TEXT[st]})`;
-      c.trans.textContent = unseen ? '?' : '';
+        ? `${prev} \u2192 ${seg.label}: ${PAIR_SOURCE_TEXT.never} in training; this ${tFrames}-frame transition is the model's guess, not learned from examples.`
+        : `generated transition ${prev ?? 'standing'} \u2192 ${seg.label}: ${tFrames} frames (${STATE_TEXT[st]})`
+          + (source === 'real' || source === 'synthetic' ? `; ${PAIR_SOURCE_TEXT[source]}` : '');
+      c.trans.textContent = unseen ? '?' : source === 'synthetic' ? '~' : '';
       if (c.wrap.parentElement !== this.track) this.track.append(c.wrap);
     });
     for (const [id, c] of this.chips) {

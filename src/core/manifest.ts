@@ -27,6 +27,10 @@ export interface PairSeen {
   prev: string;
   next: string;
   count: number;
+  /** Training windows with real motion at this boundary (manifests without the field: count). */
+  real: number;
+  /** Synthesized transitions (pose-matched splices) among them (manifests without the field: 0). */
+  synthetic: number;
 }
 
 export interface Manifest {
@@ -210,9 +214,14 @@ export function validateManifest(raw: unknown): Manifest {
     const prev = c.str(p, 'prev', path);
     const next = c.str(p, 'next', path);
     const count = c.int(p, 'count', path, 0, 2 ** 31);
+    const real = p.real === undefined ? count : c.int(p, 'real', path, 0, 2 ** 31);
+    const synthetic = p.synthetic === undefined ? 0 : c.int(p, 'synthetic', path, 0, 2 ** 31);
     if (prev && !labelSet.has(prev)) c.fail(`${path}.prev`, 'is not in labels', prev);
     if (next && !labelSet.has(next)) c.fail(`${path}.next`, 'is not in labels', next);
-    pairsSeen.push({ prev, next, count });
+    if (p.real !== undefined && p.synthetic !== undefined && real + synthetic !== count) {
+      c.fail(`${path}.count`, `must be real + synthetic (${real} + ${synthetic})`, count);
+    }
+    pairsSeen.push({ prev, next, count, real, synthetic });
   });
 
   const np = raw.neutral_pose;
@@ -288,6 +297,25 @@ export function styleIndex(m: Manifest, style: string): number {
   if (i < 0) throw new Error(`manifest: unknown style ${show(style)} for model ${m.id}`);
   return i;
 }
+
+export type PairSource = 'real' | 'synthetic' | 'never' | 'unknown';
+
+/** Where the model learned (prev -> next) from: real transitions, only synthesized ones, never; or
+ *  'unknown' when the bundle lists no pairs. */
+export function pairSource(m: Manifest, prev: string, next: string): PairSource {
+  if (m.pairsSeen.length === 0) return 'unknown';
+  const p = m.pairsSeen.find((x) => x.prev === prev && x.next === next);
+  if (!p || p.count === 0) return 'never';
+  return p.real > 0 ? 'real' : 'synthetic';
+}
+
+/** The page's words for a pair source. */
+export const PAIR_SOURCE_TEXT: Record<PairSource, string> = {
+  real: 'learned from real transitions',
+  synthetic: 'learned from synthesized transitions',
+  never: 'never seen',
+  unknown: 'not listed by this bundle',
+};
 
 /** How often (prev -> next) was seen in training; 0 when never. */
 export function pairCount(m: Manifest, prev: string, next: string): number {

@@ -107,3 +107,12 @@ def test_bundled_manifest_matches_files():
         m = json.load(f)
     total = sum(e["bytes"] for e in m["models"])
     assert total <= 10 * 1024 * 1024
+
+
+def test_pairs_seen_say_real_or_synthetic():
+    from export.onnx.bundle import pairs_seen
+    p = pairs_seen({"stand|bow": 5, "walk|walk": 2}, {"bow|walk": 3, "stand|bow": 1})
+    by = {(x["prev"], x["next"]): x for x in p}
+    assert by[("stand", "bow")] == {"prev": "stand", "next": "bow", "count": 6, "real": 5, "synthetic": 1}
+    assert by[("bow", "walk")]["real"] == 0 and by[("bow", "walk")]["synthetic"] == 3
+    assert by[("walk", "walk")]["synthetic"] == 0

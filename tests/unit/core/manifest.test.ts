@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { ManifestError, modelOf, pairCount, parseManifest, styleIndex, labelIndex, validateManifest } from '../../../src/core/manifest';
+import { ManifestError, PAIR_SOURCE_TEXT, modelOf, pairCount, pairSource, parseManifest, styleIndex, labelIndex, validateManifest } from '../../../src/core/manifest';
 import { rawManifest } from './testManifest';
 
 function problems(raw: unknown): string[] {
@@ -24,6 +24,24 @@ describe('manifest', () => {
     expect(labelIndex(m, 'kick')).toBe(2);
     expect(styleIndex(m, 'happy')).toBe(1);
     expect(() => labelIndex(m, 'fly')).toThrow(/unknown label "fly"/);
+  });
+
+  it('pairs say whether they were learned from real or synthesized transitions (old manifests: real)', () => {
+    const old = parseManifest(JSON.stringify(rawManifest()));
+    expect(pairSource(old, 'walk', 'wave')).toBe('real');
+    expect(old.pairsSeen.find((p) => p.prev === 'walk' && p.next === 'wave')).toMatchObject({ real: 12, synthetic: 0 });
+    expect(pairSource(old, 'kick', 'walk')).toBe('never');
+    const m = parseManifest(JSON.stringify(rawManifest({
+      pairs_seen: [{ prev: 'walk', next: 'wave', count: 5, real: 2, synthetic: 3 },
+        { prev: 'kick', next: 'walk', count: 4, real: 0, synthetic: 4 }],
+    })));
+    expect(pairSource(m, 'walk', 'wave')).toBe('real');
+    expect(pairSource(m, 'kick', 'walk')).toBe('synthetic');
+    expect(pairSource(m, 'wave', 'kick')).toBe('never');
+    expect(PAIR_SOURCE_TEXT.synthetic).toBe('learned from synthesized transitions');
+    expect(pairSource(parseManifest(JSON.stringify(rawManifest({ pairs_seen: [] }))), 'walk', 'wave')).toBe('unknown');
+    expect(problems(rawManifest({ pairs_seen: [{ prev: 'walk', next: 'wave', count: 5, real: 1, synthetic: 1 }] })).join('\n'))
+      .toMatch(/pairs_seen\[0\]\.count must be real \+ synthetic/);
   });
 
   it('reports invalid JSON', () => {
