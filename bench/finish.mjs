@@ -11,6 +11,7 @@
  * same as the page's up to float rounding). bench/cpu/finishCpu.ts holds the measured code and the
  * metric definitions; it is built with vite (for Node: --ssr; for the page: an ES module).
  */
+import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -100,6 +101,44 @@ async function chromiumCost(modelsDir, manifest, g, passes, log) {
   }
 }
 
+/**
+ * The same figures on the real test split (export/.cache/corpus, when built): every labelled segment
+ * of a test sequence is a "step", a segment boundary inside a sequence a "seam" (continuous motion).
+ */
+function realTest(mod, bodyBytes, log) {
+  const corpus = path.join(ROOT, 'export/.cache/corpus');
+  if (!fs.existsSync(path.join(corpus, 'motion.npy'))) return null;
+  const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'finish-real-'));
+  const py = `import json, sys, numpy as np
+c, out = sys.argv[1], sys.argv[2]
+seqs = [s for s in json.load(open(c + '/sequences.json')) if s['split'] == 'test']
+M = np.load(c + '/motion.npy', mmap_mode='r')
+np.concatenate([np.asarray(M[s['start']:s['start'] + s['length']], np.float32) for s in seqs]).tofile(out + '/frames.bin')
+json.dump([{'len': s['length'], 'segments': [[g['start'], g['end']] for g in s['segments']]} for s in seqs], open(out + '/seqs.json', 'w'))`;
+  const r = spawnSync('python', ['-c', py, corpus, tmp], { encoding: 'utf8' });
+  try {
+    if (r.status !== 0) { log(`real test figures skipped: ${r.stderr.slice(-200)}`); return null; }
+    const buf = fs.readFileSync(path.join(tmp, 'frames.bin'));
+    const all = new Float32Array(buf.buffer, buf.byteOffset, buf.byteLength / 4);
+    const acc = Object.fromEntries(METRICS.map((m) => [m, []]));
+    let off = 0, n = 0;
+    for (const q of JSON.parse(fs.readFileSync(path.join(tmp, 'seqs.json'), 'utf8'))) {
+      const f = all.subarray(off * 315, (off + q.len) * 315);
+      off += q.len;
+      if (q.segments[0][0] !== 0) continue;
+      const res = q.segments.map(([a, b]) => ({ transLen: 0, currLen: b - a }));
+      mod.quality(bodyBytes, f, f, q.segments.map(([a]) => ({ start: a, transLen: 0 })), res).forEach((x, k) => {
+        if (res[k].currLen < 8) return;
+        n++;
+        for (const m of METRICS) if (m !== 'action_dev_cm' && Number.isFinite(x[m])) acc[m].push(x[m]);
+      });
+    }
+    return { segments: n, ...Object.fromEntries(METRICS.filter((m) => m !== 'action_dev_cm').map((m) => [m, mean(acc[m])])) };
+  } finally {
+    fs.rmSync(tmp, { recursive: true, force: true });
+  }
+}
+
 function mean(xs) {
   const v = xs.filter((x) => Number.isFinite(x));
   return v.length ? v.reduce((a, b) => a + b, 0) / v.length : NaN;
@@ -142,6 +181,7 @@ async function main() {
     for (const m of METRICS) overall[kind][m] = mean(per[kind].flatMap((s) => s.map((x) => x[m])));
   }
   const real = { in_clip_cm: 0.67, lowest_foot_cm: 0.657, penetration_cm: 0, skate_cm_s: 5.179 };
+  const realTestFigures = realTest(mod, bodyBytes, log);
   const fr = overall.finished, rw = overall.raw;
   const lowest = byStep.finished.lowest_foot_cm;
   const targets = {
@@ -154,7 +194,7 @@ async function main() {
   const report = {
     generated_at: new Date().toISOString(), bundle: manifest.id, sequences: nSeq, steps: nSteps, walks,
     definitions: 'bench/cpu/finishCpu.ts (quality); real references: reports/eval.json (lowest foot, real test), reports/corpus.json (foot slide, corpus mean), the in-clip figure of issue #16',
-    real, overall, by_step: byStep, targets, cost,
+    real, real_test_same_definitions: realTestFigures, overall, by_step: byStep, targets, cost,
     finish_reports_mean: {
       seam_cm: mean(reports.flatMap((r) => r.slice(1).map((x) => x.seamCm))),
       ground_lift_cm_step20: mean(reports.map((r) => r[r.length - 1].groundLiftCm)),
@@ -167,8 +207,9 @@ async function main() {
   const md = [
     '# Motion finishing on the bundled models (`node bench/finish.mjs`)', '',
     `${nSeq} timelines of ${nSteps} steps (${manifest.id}; random walks over the seen label pairs), the shown frames with finishing off (raw) and on (seams, ground, feet). Definitions: bench/cpu/finishCpu.ts.`, '',
-    '| figure | raw | finished | real |', '|---|---|---|---|',
-    ...METRICS.map((m) => `| ${m} | ${f2(rw[m])} | ${f2(fr[m])} | ${real[m] !== undefined ? real[m] : '-'} |`), '',
+    '"real" = the references of issue #16 and reports/eval.json / corpus.json; "real test" = the same definitions on the real test split\'s labelled segments (a segment boundary as the seam)' + (realTestFigures ? ` (${realTestFigures.segments} segments).` : ' (corpus not built: skipped).'), '',
+    '| figure | raw | finished | real | real test |', '|---|---|---|---|---|',
+    ...METRICS.map((m) => `| ${m} | ${f2(rw[m])} | ${f2(fr[m])} | ${real[m] !== undefined ? real[m] : '-'} | ${realTestFigures && realTestFigures[m] !== undefined ? f2(realTestFigures[m]) : '-'} |`), '',
     '| target | value | limit | pass |', '|---|---|---|---|',
     ...Object.values(targets).map((t) => `| ${t.text} | ${Array.isArray(t.value) ? `${f2(Math.min(...t.value))} .. ${f2(Math.max(...t.value))}` : f2(t.value)} | ${Array.isArray(t.limit) ? t.limit.map(f2).join(' .. ') : f2(t.limit)} | ${t.pass ? 'yes' : 'NO'} |`), '',
     'Per step (mean over the timelines): lowest foot cm raw / finished; seam jump cm raw / finished', '',

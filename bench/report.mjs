@@ -153,6 +153,13 @@ export function renderMarkdown(rep) {
   if (b) L.push(`- Built app (vite build dist/): JS ${mb(b.js)} in ${b.js_files} files, WASM ${mb(b.wasm)}, CSS ${mb(b.css)}, models folder ${mb(b.models)}.`);
   const fc = rep.frame_cpu;
   if (fc) L.push(`- CPU per frame (Node, ${fc.source}, ${fc.passes} passes): ${Object.entries(fc.us_per_frame).map(([k, v]) => `${k} median ${f(v.median, 1)} us (min ${f(v.min, 1)}, max ${f(v.max, 1)})`).join('; ')}.`);
+  const fin = rep.finish_cpu;
+  if (fin) {
+    const per = (c) => Object.entries(c.us_per_frame).map(([k, v]) => `${k} ${f(v.median, 1)}`).join(', ');
+    L.push(`- Motion finishing per frame (${fin.source}; median us of ${fin.node.passes} passes; \`all\` = seams + ground + feet): Node ${per(fin.node)}; ` +
+      (fin.chromium && !fin.chromium.error ? `Chromium ${per(fin.chromium)}` : `Chromium: ${fin.chromium?.error ?? 'skipped'}`) +
+      `; one new step finished incrementally ${f(fin.node.incremental_last_step_ms, 2)} ms (Node). Target 200 us per frame in Node.`);
+  }
   const pm = rep.peak_memory;
   if (pm) L.push(`- Peak memory: Node max RSS ${Object.entries(pm.node_max_rss_bytes ?? {}).map(([k, v]) => `${k} ${mb(v)}`).join(', ')}; Chromium bench page (measureUserAgentSpecificMemory) ${mb(pm.chromium_page_bytes)}.`);
   if (rep.notes?.length) {

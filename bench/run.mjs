@@ -1,5 +1,5 @@
 /**
- * npm run bench [-- --models public/models] [--reps 20] [--warmup 3] [--quick] [--skip node,chromium,webgpu-swiftshader,first-frame,cpu]
+ * npm run bench [-- --models public/models] [--reps 20] [--warmup 3] [--quick] [--skip node,chromium,webgpu-swiftshader,first-frame,cpu,finish]
  *
  * One MACVAE step (batch 1 and 4) and one ACTOR step on: onnxruntime-web WASM in Node (1 and 2
  * threads), onnxruntime-node native (1 and 2), onnxruntime-web WASM in headless Chromium on our
@@ -9,7 +9,8 @@
  * plain and fast, and the optimised variants of fast.
  * Also: FLOPs per step (python -m export flops) and the GFLOP/s achieved vs the measured ceilings
  * (native sgemm, WASM SIMD128 mul+add), first frame of the built app from a share link, JS bundle
- * bytes, CPU time per frame of FK and the viewer's bone update, peak memory.
+ * bytes, CPU time per frame of FK and the viewer's bone update, motion finishing per frame in Node and
+ * in Chromium (bench/finish.mjs, on a 20-step timeline of the bundle), peak memory.
  * Prints a table, writes reports/bench.json (keeping its "python" key) and reports/bench.md.
  */
 import { spawnSync } from 'node:child_process';
@@ -172,6 +173,16 @@ if (!skip.has('cpu')) {
   } catch (e) {
     out.frame_cpu = null;
     out.notes.push(`frame cpu: ${e.message.slice(0, 300)}`);
+  }
+}
+
+if (!skip.has('finish') && manifest.models.some((m) => m.kind === 'macvae')) {
+  try {
+    const { finishCost } = await import('./finish.mjs');
+    out.finish_cpu = (await finishCost({ modelsDir, steps: 20, chromium: !skip.has('chromium'), log })).cost;
+  } catch (e) {
+    out.finish_cpu = null;
+    out.notes.push(`finish cpu: ${e.message.slice(0, 300)}`);
   }
 }
 

@@ -4,7 +4,7 @@
  * for Node (vite build --ssr) and for the bench page (vite build, ES module) by bench/finish.mjs.
  *
  * - finishCpu: microseconds per frame of MotionFinisher.finish over a whole motion (every stage, and
- *   each stage alone), median of `passes` after a warm-up pass.
+ *   each stage alone), median of `passes` after two warm-up passes of every combination.
  * - generate: a MultiAct timeline of `labels` through any StepRunner (the app's own loop, core/multiact).
  * - quality: per step on the shown frames, with these definitions (joints = the 22 body joints,
  *   foot joints = ankles 7/8 and balls 10/11):
@@ -48,9 +48,11 @@ export function finishCpu(bodyBytes: Uint8Array, frames: Float32Array, steps: Fi
   const T = frames.length / FRAME_DIM;
   const out = new Float32Array(frames.length);
   const us: Record<string, Stats> = {};
+  // warm-up: every stage combination twice first, so the JIT has compiled all of it before timing
+  for (let w = 0; w < 2; w++) for (const opt of Object.values(OPTIONS)) new MotionFinisher(fb).finish(frames, steps, opt, out, 0);
   for (const [name, opt] of Object.entries(OPTIONS)) {
     const f = new MotionFinisher(fb);
-    f.finish(frames, steps, opt, out, 0); // warm-up (and buffer allocation)
+    f.finish(frames, steps, opt, out, 0); // (buffer allocation)
     const per: number[] = [];
     for (let p = 0; p < passes; p++) {
       const t0 = now();

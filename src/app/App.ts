@@ -219,10 +219,22 @@ export class App {
   }
 
   private initialTimeline(m: Manifest): string[] {
+    // clean-up settings: this browser's last ones, unless a share link brings its own
+    const problems: string[] = [];
+    if (!this.opts.embed) {
+      try {
+        const text = this.win.localStorage?.getItem(FINISH_KEY);
+        if (text) {
+          const f = settingsFromUnknown(JSON.parse(text));
+          this.finish = f.settings;
+          problems.push(...f.problems.map((p) => `autosave: ${p}`));
+        }
+      } catch { /* storage unavailable or not JSON: the default clean-up */ }
+    }
     if (this.opts.initialTimeline) {
       const r = timelineFromUnknownSafe(this.opts.initialTimeline, m);
       this.timeline = r.timeline;
-      return r.problems;
+      return [...problems, ...r.problems];
     }
     const hash = this.win.location.hash;
     if (hash && hash !== '#') {
@@ -232,15 +244,6 @@ export class App {
       return r.problems;
     }
     if (this.opts.embed) return [];
-    const problems: string[] = [];
-    try {
-      const text = this.win.localStorage?.getItem(FINISH_KEY);
-      if (text) {
-        const f = settingsFromUnknown(JSON.parse(text));
-        this.finish = f.settings;
-        problems.push(...f.problems.map((p) => `autosave: ${p}`));
-      }
-    } catch { /* storage unavailable or not JSON: the default clean-up */ }
     const saved = this.autosave.load(m);
     if (saved) { this.timeline = saved.timeline; return [...problems, ...saved.problems]; }
     return problems;
