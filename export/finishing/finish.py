@@ -17,8 +17,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .kernels import (FOOT_JOINTS, LEG_JOINTS, axis_angle_to_matrix, axis_angle_to_quat, decay_at, forward_kinematics,
-                      matrix_to_quat, quat_conj, quat_mul, quat_to_axis_angle, rot6d_to_matrix, solve_leg_ik, write_decay)
+from .kernels import (FOOT_JOINTS, LEG_JOINTS, axis_angle_to_matrix_v, axis_angle_to_quat_v, decay_at, forward_kinematics,
+                      matrix_to_quat_v, quat_conj_v, quat_mul_v, quat_to_axis_angle_v, rot6d_to_matrix, solve_leg_ik,
+                      write_decay)
 
 FPS = 20.0
 # seams (inertialize.ts)
@@ -69,74 +70,84 @@ def _steps(steps, T: int) -> list[tuple[int, float]]:
     return out
 
 
+def _quats(f: np.ndarray) -> np.ndarray:
+    """The 52 rotation slots of a frame as unit quaternions (52, 4)."""
+    return matrix_to_quat_v(rot6d_to_matrix(f[:312].reshape(52, 6)))
+
+
 def _seam_params(prev2, prev1, anchor, nxt, k: int, n: int):
     """Per channel (52 rotation slots, then the translation): (u, decay, target velocity); and the span."""
-    chans = []
-    span = float(k)
-    for c in range(52):
-        qa = matrix_to_quat(rot6d_to_matrix(prev1[6 * c:6 * c + 6]))
-        w_src = quat_to_axis_angle(quat_mul(qa, quat_conj(matrix_to_quat(rot6d_to_matrix(prev2[6 * c:6 * c + 6]))))) \
-            if prev2 is not None else np.zeros(3)
-        qb = matrix_to_quat(rot6d_to_matrix(anchor[6 * c:6 * c + 6]))
-        w_tgt = quat_to_axis_angle(quat_mul(matrix_to_quat(rot6d_to_matrix(nxt[6 * c:6 * c + 6])), quat_conj(qb))) \
-            if nxt is not None else np.zeros(3)
-        qt = quat_mul(axis_angle_to_quat(-k * w_tgt), qb)  # target at s: the anchor moved back k frames
-        qd = quat_mul(axis_angle_to_quat(0.5 * (w_src + w_tgt)), qa)  # source: s-1 moved on by the mean velocity
-        r = quat_to_axis_angle(quat_mul(qd, quat_conj(qt)))
-        chans.append(_offset(r, w_src - w_tgt, n, w_tgt))
-        span = max(span, chans[-1][1][3])
+    qa, qb = _quats(prev1), _quats(anchor)
+    w_src = quat_to_axis_angle_v(quat_mul_v(qa, quat_conj_v(_quats(prev2)))) if prev2 is not None else np.zeros((52, 3))
+    w_tgt = quat_to_axis_angle_v(quat_mul_v(_quats(nxt), quat_conj_v(qb))) if nxt is not None else np.zeros((52, 3))
+    qt = quat_mul_v(axis_angle_to_quat_v(-k * w_tgt), qb)  # target at s: the anchor moved back k frames
+    qd = quat_mul_v(axis_angle_to_quat_v(0.5 * (w_src + w_tgt)), qa)  # source: s-1 moved on by the mean velocity
+    r = quat_to_axis_angle_v(quat_mul_v(qd, quat_conj_v(qt)))
+    chans = [_offset(r[c], w_src[c] - w_tgt[c], n, w_tgt[c]) for c in range(52)]
     vs = prev1[312:315] - prev2[312:315] if prev2 is not None else np.zeros(3)
     vt = nxt[312:315] - anchor[312:315] if nxt is not None else np.zeros(3)
     r = prev1[312:315] + 0.5 * (vs + vt) - (anchor[312:315] - k * vt)
     chans.append(_offset(r, vs - vt, n, vt))
-    return chans, max(span, chans[-1][1][3])
+    return chans, max(float(k), *(c[1][3] for c in chans))
 
 
 def _offset(r, dv, n, vel):
-    x0 = float(np.sqrt(np.sum(np.asarray(r) ** 2)))
+    r = np.asarray(r, dtype=np.float64)
+    x0 = math.sqrt(float(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]))
     if x0 > 1e-9:
-        u = np.asarray(r) / x0
-        return u, write_decay(x0, float(np.dot(dv, u)), n), np.asarray(vel, dtype=np.float64)
+        u = r / x0
+        return u, write_decay(x0, float(dv[0] * u[0] + dv[1] * u[1] + dv[2] * u[2]), n), np.asarray(vel, dtype=np.float64)
     return np.zeros(3), write_decay(0.0, 0.0, n), np.asarray(vel, dtype=np.float64)
 
 
 def _apply_seam(chans, i: int, k: int, anchor: np.ndarray, f: np.ndarray) -> None:
+    """Frame s + i in place: for i < k the anchor moved back, then the offsets (channels at 0 untouched)."""
     back = k - i if i < k else 0
-    for c in range(52):
-        u, d, vel = chans[c]
-        x = decay_at(d, i)
-        if x == 0 and back == 0:
-            continue
+    x = np.array([decay_at(c[1], i) for c in chans[:52]])
+    idx = np.nonzero((x != 0) | (back > 0))[0]
+    if len(idx):
+        u = np.stack([chans[c][0] for c in idx])
         if back > 0:
-            R = axis_angle_to_matrix(-back * vel) @ rot6d_to_matrix(anchor[6 * c:6 * c + 6])
+            vel = np.stack([chans[c][2] for c in idx])
+            R = axis_angle_to_matrix_v(-back * vel) @ rot6d_to_matrix(anchor[:312].reshape(52, 6)[idx])
         else:
-            R = rot6d_to_matrix(f[6 * c:6 * c + 6])
-        f[6 * c:6 * c + 6] = (axis_angle_to_matrix(u * x) @ R)[:2].reshape(6)
+            R = rot6d_to_matrix(f[:312].reshape(52, 6)[idx])
+        out = axis_angle_to_matrix_v(u * x[idx, None]) @ R
+        rows = f[:312].reshape(52, 6)
+        rows[idx] = out[:, :2].reshape(-1, 6)
     u, d, vel = chans[52]
-    x = decay_at(d, i)
+    xt = decay_at(d, i)
     if back > 0:
-        f[312:315] = anchor[312:315] - back * vel + u * x
-    elif x != 0:
-        f[312:315] += u * x
+        f[312:315] = anchor[312:315] - back * vel + u * xt
+    elif xt != 0:
+        f[312:315] += u * xt
 
 
 def _foot_speeds(F: np.ndarray, before, fps: float) -> np.ndarray:
-    """Horizontal speeds (n, 4) of the foot joints F (n, 4, 3); before: (4, 3) of the frame before, or None."""
+    """Horizontal speeds (n, 4) of the foot joints F (n, 4, 3); before: (4, 3) of the frame before, or None.
+    Central differences; one-sided where a neighbour is missing (contacts.footSpeeds)."""
     n = len(F)
-    V = np.zeros((n, 4))
-    for i in range(n):
-        has_prev = i > 0 or before is not None
-        prev = F[i - 1] if i > 0 else before
-        if has_prev and i < n - 1:
-            d = (F[i + 1, :, :2] - prev[:, :2]) / 2
-        elif has_prev:
-            d = F[i, :, :2] - prev[:, :2]
-        elif i < n - 1:
-            d = F[i + 1, :, :2] - F[i, :, :2]
-        else:
-            d = np.zeros((4, 2))
-        V[i] = np.hypot(d[:, 0], d[:, 1]) * fps
-    return V
+    xy = F[:, :, :2]
+    prev = np.empty_like(xy)
+    prev[1:] = xy[:-1]
+    has_prev = np.ones(n, bool)
+    if before is None:
+        has_prev[0] = False
+        prev[0] = xy[0]
+    else:
+        prev[0] = before[:, :2]
+    has_next = np.arange(n) < n - 1
+    nxt = np.empty_like(xy)
+    nxt[:-1] = xy[1:]
+    nxt[-1] = xy[-1]
+    d = np.zeros_like(xy)
+    c = has_prev & has_next
+    d[c] = (nxt[c] - prev[c]) / 2
+    b = has_prev & ~has_next
+    d[b] = xy[b] - prev[b]
+    f = ~has_prev & has_next
+    d[f] = nxt[f] - xy[f]
+    return np.hypot(d[..., 0], d[..., 1]) * fps
 
 
 def _ground(F, V, sole, prior: float) -> tuple[float, int]:

@@ -13,13 +13,86 @@ from ..geometry.skeleton import NUM_JOINTS, PARENTS
 # --- rotations (src/core/rotations.ts conventions: row-major matrices, quaternions (w, x, y, z)) ---
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
 def rot6d_to_matrix(d6: np.ndarray) -> np.ndarray:
     """(..., 6) -> (..., 3, 3): Gram-Schmidt on the first two rows (PyTorch3D rotation_6d_to_matrix)."""
     a1, a2 = d6[..., :3], d6[..., 3:6]
-    b1 = a1 / np.linalg.norm(a1, axis=-1, keepdims=True)
+    b1 = a1 / np.sqrt(np.sum(a1 * a1, axis=-1, keepdims=True))
     u = a2 - np.sum(b1 * a2, axis=-1, keepdims=True) * b1
-    b2 = u / np.linalg.norm(u, axis=-1, keepdims=True)
-    return np.stack([b1, b2, np.cross(b1, b2)], axis=-2)
+    b2 = u / np.sqrt(np.sum(u * u, axis=-1, keepdims=True))
+    return np.stack([b1, b2, _cross(b1, b2)], axis=-2)
+
+
+def axis_angle_to_matrix_v(v: np.ndarray) -> np.ndarray:
+    """(..., 3) rotation vectors -> (..., 3, 3): axis_angle_to_matrix (below) elementwise."""
+    v = np.asarray(v, dtype=np.float64)
+    x, y, z = v[..., 0], v[..., 1], v[..., 2]
+    t2 = x * x + y * y + z * z
+    small = t2 < 1e-10
+    t = np.sqrt(np.where(small, 1.0, t2))
+    a = np.where(small, 1 - t2 / 6, np.sin(t) / t)
+    b = np.where(small, 0.5 - t2 / 24, (1 - np.cos(t)) / np.where(small, 1.0, t2))
+    return np.stack([
+        np.stack([1 - b * (y * y + z * z), -a * z + b * x * y, a * y + b * x * z], -1),
+        np.stack([a * z + b * x * y, 1 - b * (x * x + z * z), -a * x + b * y * z], -1),
+        np.stack([-a * y + b * x * z, a * x + b * y * z, 1 - b * (x * x + y * y)], -1),
+    ], -2)
+
+
+def axis_angle_to_quat_v(v: np.ndarray) -> np.ndarray:
+    v = np.asarray(v, dtype=np.float64)
+    t2 = np.sum(v * v, axis=-1)
+    t = np.sqrt(t2)
+    k = np.where(t < 1e-4, 0.5 - t2 / 48, np.sin(0.5 * t) / np.where(t < 1e-4, 1.0, t))
+    q = np.concatenate([np.cos(0.5 * t)[..., None], v * k[..., None]], axis=-1)
+    return np.where(q[..., :1] < 0, -q, q)
+
+
+def quat_to_axis_angle_v(q: np.ndarray) -> np.ndarray:
+    q = np.where(q[..., :1] < 0, -q, q)
+    w, xyz = q[..., 0], q[..., 1:]
+    s = np.sqrt(np.sum(xyz * xyz, axis=-1))
+    angle = 2 * np.arctan2(s, w)
+    k = np.where(s < 1e-8, 2 / np.where(s < 1e-8, w, 1.0), angle / np.where(s < 1e-8, 1.0, s))
+    return xyz * k[..., None]
+
+
+def matrix_to_quat_v(m: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) -> (..., 4): rotations.ts matrixToQuat (Shepperd, its branch order), w >= 0, unit."""
+    m00, m01, m02 = m[..., 0, 0], m[..., 0, 1], m[..., 0, 2]
+    m10, m11, m12 = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
+    m20, m21, m22 = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
+    tr = m00 + m11 + m22
+    c0 = (tr >= m00) & (tr >= m11) & (tr >= m22)
+    c1 = ~c0 & (m00 >= m11) & (m00 >= m22)
+    c2 = ~c0 & ~c1 & (m11 >= m22)
+    s0 = 2 * np.sqrt(np.maximum(1 + tr, 0))
+    s1 = 2 * np.sqrt(np.maximum(1 + m00 - m11 - m22, 0))
+    s2 = 2 * np.sqrt(np.maximum(1 + m11 - m00 - m22, 0))
+    s3 = 2 * np.sqrt(np.maximum(1 + m22 - m00 - m11, 0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q0 = np.stack([0.25 * s0, (m21 - m12) / s0, (m02 - m20) / s0, (m10 - m01) / s0], -1)
+        q1 = np.stack([(m21 - m12) / s1, 0.25 * s1, (m01 + m10) / s1, (m02 + m20) / s1], -1)
+        q2 = np.stack([(m02 - m20) / s2, (m01 + m10) / s2, 0.25 * s2, (m12 + m21) / s2], -1)
+        q3 = np.stack([(m10 - m01) / s3, (m02 + m20) / s3, (m12 + m21) / s3, 0.25 * s3], -1)
+    q = np.where(c0[..., None], q0, np.where(c1[..., None], q1, np.where(c2[..., None], q2, q3)))
+    q = np.where(q[..., :1] < 0, -q, q)
+    return q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True))
+
+
+def quat_mul_v(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    aw, ax, ay, az = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
+    bw, bx, by, bz = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
+    return np.stack([aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw], -1)
+
+
+def quat_conj_v(q: np.ndarray) -> np.ndarray:
+    return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
 def axis_angle_to_matrix(v) -> np.ndarray:
@@ -36,58 +109,6 @@ def axis_angle_to_matrix(v) -> np.ndarray:
         [a * z + b * x * y, 1 - b * (x * x + z * z), -a * x + b * y * z],
         [-a * y + b * x * z, a * x + b * y * z, 1 - b * (x * x + y * y)],
     ])
-
-
-def axis_angle_to_quat(v) -> np.ndarray:
-    x, y, z = float(v[0]), float(v[1]), float(v[2])
-    t2 = x * x + y * y + z * z
-    t = math.sqrt(t2)
-    k = 0.5 - t2 / 48 if t < 1e-4 else math.sin(0.5 * t) / t
-    q = np.array([math.cos(0.5 * t), x * k, y * k, z * k])
-    return -q if q[0] < 0 else q
-
-
-def quat_to_axis_angle(q) -> np.ndarray:
-    w, x, y, z = (float(c) for c in q)
-    if w < 0:
-        w, x, y, z = -w, -x, -y, -z
-    s = math.sqrt(x * x + y * y + z * z)
-    angle = 2 * math.atan2(s, w)
-    k = 2 / w if s < 1e-8 else angle / s
-    return np.array([x * k, y * k, z * k])
-
-
-def matrix_to_quat(m: np.ndarray) -> np.ndarray:
-    """Shepperd's method with rotations.ts' branch order; w >= 0, unit."""
-    m00, m01, m02, m10, m11, m12, m20, m21, m22 = (float(c) for c in m.reshape(9))
-    tr = m00 + m11 + m22
-    if tr >= m00 and tr >= m11 and tr >= m22:
-        s = 2 * math.sqrt(max(1 + tr, 0))
-        q = [0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s]
-    elif m00 >= m11 and m00 >= m22:
-        s = 2 * math.sqrt(max(1 + m00 - m11 - m22, 0))
-        q = [(m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s]
-    elif m11 >= m22:
-        s = 2 * math.sqrt(max(1 + m11 - m00 - m22, 0))
-        q = [(m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s]
-    else:
-        s = 2 * math.sqrt(max(1 + m22 - m00 - m11, 0))
-        q = [(m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s]
-    q = np.array(q)
-    if q[0] < 0:
-        q = -q
-    return q / np.linalg.norm(q)
-
-
-def quat_mul(a, b) -> np.ndarray:
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return np.array([aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw])
-
-
-def quat_conj(q) -> np.ndarray:
-    return np.array([q[0], -q[1], -q[2], -q[3]])
 
 
 # --- the quintic decay (inertialize.ts) ---
@@ -149,16 +170,14 @@ POLE_FORWARD = 0.01
 IK_REACH_MARGIN = 1e-4
 
 
-def _arc(u, v) -> np.ndarray:
-    """Shortest-arc rotation taking unit u to unit v: I + K + K^2 / (1 + c)."""
-    k = np.cross(u, v)
-    c = float(np.dot(u, v))
+def _arc(ux, uy, uz, vx, vy, vz) -> tuple[float, ...]:
+    """Shortest-arc rotation taking unit u to unit v (row-major 9-tuple): I + K + K^2 / (1 + c)."""
+    kx, ky, kz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+    c = ux * vx + uy * vy + uz * vz
     f = 1 / (1 + c) if c > -1 + 1e-12 else 0.0
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    kx, ky, kz = k
-    K2 = np.array([[-(ky * ky + kz * kz), kx * ky, kx * kz], [kx * ky, -(kx * kx + kz * kz), ky * kz],
-                   [kx * kz, ky * kz, -(kx * kx + ky * ky)]])
-    return np.eye(3) + K + f * K2
+    return (1 - f * (ky * ky + kz * kz), -kz + f * kx * ky, ky + f * kx * kz,
+            kz + f * kx * ky, 1 - f * (kx * kx + kz * kz), -kx + f * ky * kz,
+            -ky + f * kx * kz, kx + f * ky * kz, 1 - f * (kx * kx + ky * ky))
 
 
 def solve_leg_ik(frame: np.ndarray, side: int, G: np.ndarray, P: np.ndarray, target) -> float:
@@ -166,32 +185,41 @@ def solve_leg_ik(frame: np.ndarray, side: int, G: np.ndarray, P: np.ndarray, tar
     new hip and knee rotations, the ankle keeps its world rotation. G (52, 3, 3), P (52, 3) from
     forward_kinematics of that frame. Returns the distance left to the target."""
     hip, knee, ankle = 1 + side, 4 + side, 7 + side
-    a = P[hip]
-    b = P[knee] - a
-    c = P[ankle] - P[knee]
-    l1, l2 = float(np.linalg.norm(b)), float(np.linalg.norm(c))
-    dvec = np.asarray(target, dtype=np.float64) - a
-    d0 = float(np.linalg.norm(dvec))
+    ax, ay, az = P[hip].tolist()
+    kx_, ky_, kz_ = P[knee].tolist()
+    nx_, ny_, nz_ = P[ankle].tolist()
+    bx, by, bz = kx_ - ax, ky_ - ay, kz_ - az
+    cx, cy, cz = nx_ - kx_, ny_ - ky_, nz_ - kz_
+    l1, l2 = math.sqrt(bx * bx + by * by + bz * bz), math.sqrt(cx * cx + cy * cy + cz * cz)
+    tx, ty, tz = (float(v) for v in target)
+    dx, dy, dz = tx - ax, ty - ay, tz - az
+    d0 = math.sqrt(dx * dx + dy * dy + dz * dz)
     if not (l1 > 1e-6 and l2 > 1e-6 and d0 > 1e-6):
         return d0
-    u = dvec / d0
+    ux, uy, uz = dx / d0, dy / d0, dz / d0
     d = min(l1 + l2 - IK_REACH_MARGIN, max(abs(l1 - l2) + IK_REACH_MARGIN, d0))
-    fwd = G[0][:, 2]
-    pole = b - np.dot(b, u) * u + POLE_FORWARD * (fwd - np.dot(fwd, u) * u)
-    pn = float(np.linalg.norm(pole))
+    Gp = G[0]
+    fx, fy, fz = float(Gp[0, 2]), float(Gp[1, 2]), float(Gp[2, 2])
+    bu = bx * ux + by * uy + bz * uz
+    fu = fx * ux + fy * uy + fz * uz
+    px = bx - bu * ux + POLE_FORWARD * (fx - fu * ux)
+    py = by - bu * uy + POLE_FORWARD * (fy - fu * uy)
+    pz = bz - bu * uz + POLE_FORWARD * (fz - fu * uz)
+    pn = math.sqrt(px * px + py * py + pz * pz)
     if not (pn > 1e-9):
-        pole = np.array([u[1], -u[0], 0.0])
-        pn = float(np.linalg.norm(pole))
+        px, py, pz = uy, -ux, 0.0
+        pn = math.sqrt(px * px + py * py)
         if not (pn > 1e-9):
-            pole, pn = np.array([1.0, 0.0, 0.0]), 1.0
-    pole = pole / pn
+            px, py, pz, pn = 1.0, 0.0, 0.0, 1.0
+    px, py, pz = px / pn, py / pn, pz / pn
     cos_a = min(1.0, max(-1.0, (l1 * l1 + d * d - l2 * l2) / (2 * l1 * d)))
     sin_a = math.sqrt(max(0.0, 1 - cos_a * cos_a))
-    nb = cos_a * u + sin_a * pole
-    R1 = _arc(b / l1, nb)
-    shin = R1 @ c
-    e = d * u - l1 * nb
-    R2 = _arc(shin / l2, e / np.linalg.norm(e))
+    nbx, nby, nbz = cos_a * ux + sin_a * px, cos_a * uy + sin_a * py, cos_a * uz + sin_a * pz
+    R1 = np.array(_arc(bx / l1, by / l1, bz / l1, nbx, nby, nbz)).reshape(3, 3)
+    sx, sy, sz = (R1 @ np.array([cx, cy, cz])).tolist()
+    ex, ey, ez = d * ux - l1 * nbx, d * uy - l1 * nby, d * uz - l1 * nbz
+    en = math.sqrt(ex * ex + ey * ey + ez * ez)
+    R2 = np.array(_arc(sx / l2, sy / l2, sz / l2, ex / en, ey / en, ez / en)).reshape(3, 3)
     Gh = R1 @ G[hip]
     Gk = (R2 @ R1) @ G[knee]
     frame[6 * hip:6 * hip + 6] = (G[PARENTS[hip]].T @ Gh)[:2].reshape(6)
