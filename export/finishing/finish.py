@@ -179,7 +179,7 @@ def finish_motion(frames: np.ndarray, rest_joints: np.ndarray, sole_y: float, st
     raw = np.asarray(frames, dtype=np.float32).reshape(-1, 315)
     T = len(raw)
     spans = _steps(steps, T)
-    rest = np.asarray(rest_joints, dtype=np.float64).reshape(52, 3)
+    rest = np.asarray(rest_joints, dtype=np.float32).reshape(52, 3).astype(np.float64)  # as the body stores them
     sole = rest[list(FOOT_JOINTS), 1] - float(sole_y)
     out = np.zeros((T, 315), np.float32)
     st = {"has": False}

@@ -20,9 +20,6 @@
  * Speeds are horizontal, central differences over neighbouring frames (one-sided at the ends of a
  * step; the frame before a step comes from the previous one), in m/s at `fps`.
  */
-import { PARENTS } from '../skeleton';
-import { TRANS_OFFSET } from '../frame';
-import { rot6dToMatrix, type Vec } from '../rotations';
 
 export const CONTACT_ON_HEIGHT = 0.05;
 export const CONTACT_OFF_HEIGHT = 0.07;
@@ -34,37 +31,6 @@ export const LEFT_HIP = 1, RIGHT_HIP = 2, LEFT_KNEE = 4, RIGHT_KNEE = 5;
 export const LEFT_ANKLE = 7, RIGHT_ANKLE = 8, LEFT_BALL = 10, RIGHT_BALL = 11;
 /** The foot joints, in the order of every per-foot-joint array here. */
 export const FOOT_JOINTS: readonly number[] = [LEFT_ANKLE, RIGHT_ANKLE, LEFT_BALL, RIGHT_BALL];
-/** Joints the leg forward kinematics computes (pelvis and both legs), parents first. */
-export const LEG_JOINTS: readonly number[] = [0, 1, 2, 4, 5, 7, 8, 10, 11];
-/** Slots of the leg FK arrays: indexed by joint id 0..11 (9 world rotation, 3 position floats each). */
-export const LEG_SLOTS = 12;
-
-const local = new Float64Array(9);
-
-/**
- * World rotations G (LEG_SLOTS*9) and positions P (LEG_SLOTS*3) of the pelvis and leg joints of
- * the frame at f[o..], by the contracts' forward kinematics (kinematics.ts) restricted to them.
- */
-export function legForwardKinematics(f: Vec, o: number, J: ArrayLike<number>, G: Float64Array, P: Float64Array): void {
-  rot6dToMatrix(f, o, G, 0);
-  P[0] = J[0] + f[o + TRANS_OFFSET]; P[1] = J[1] + f[o + TRANS_OFFSET + 1]; P[2] = J[2] + f[o + TRANS_OFFSET + 2];
-  for (let k = 1; k < LEG_JOINTS.length; k++) {
-    const j = LEG_JOINTS[k], p = PARENTS[j];
-    rot6dToMatrix(f, o + 6 * j, local, 0);
-    const go = 9 * p, jo = 9 * j;
-    for (let r = 0; r < 3; r++) {
-      const a0 = G[go + 3 * r], a1 = G[go + 3 * r + 1], a2 = G[go + 3 * r + 2];
-      G[jo + 3 * r] = a0 * local[0] + a1 * local[3] + a2 * local[6];
-      G[jo + 3 * r + 1] = a0 * local[1] + a1 * local[4] + a2 * local[7];
-      G[jo + 3 * r + 2] = a0 * local[2] + a1 * local[5] + a2 * local[8];
-    }
-    const dx = J[3 * j] - J[3 * p], dy = J[3 * j + 1] - J[3 * p + 1], dz = J[3 * j + 2] - J[3 * p + 2];
-    P[3 * j] = P[3 * p] + G[go] * dx + G[go + 1] * dy + G[go + 2] * dz;
-    P[3 * j + 1] = P[3 * p + 1] + G[go + 3] * dx + G[go + 4] * dy + G[go + 5] * dz;
-    P[3 * j + 2] = P[3 * p + 2] + G[go + 6] * dx + G[go + 7] * dy + G[go + 8] * dz;
-  }
-}
-
 /** Rest height of each foot joint above the soles (rest y - soleY), in FOOT_JOINTS order. */
 export function soleOffsets(J: ArrayLike<number>, soleY: number, out: Float64Array): Float64Array {
   for (let k = 0; k < FOOT_JOINTS.length; k++) out[k] = J[3 * FOOT_JOINTS[k] + 1] - soleY;

@@ -26,7 +26,7 @@
 import { FRAME_DIM, TRANS_OFFSET } from '../frame';
 import { forwardKinematics } from '../kinematics';
 import { NUM_JOINTS, PARENTS, assertSmplhParents } from '../skeleton';
-import { FOOT_JOINTS, LEG_SLOTS, LOCK_LEASH, estimateGround, footSpeeds, legForwardKinematics, nextContact, soleOffsets } from './contacts';
+import { FOOT_JOINTS, LOCK_LEASH, estimateGround, footSpeeds, nextContact, soleOffsets } from './contacts';
 import { DECAY_SIZE, SEAM_PARAMS_SIZE, applySeam, decayAt, seamFrames, seamParams, settleFrames, writeDecay } from './inertialize';
 import type { FinishOptions } from './options';
 import { solveLegIK } from './twoBoneIK';
@@ -89,12 +89,11 @@ function smooth(w: number): number {
 }
 
 export class MotionFinisher {
-  private readonly J: Float64Array;
   private readonly sole = new Float64Array(4);
   private readonly seam = new Float64Array(SEAM_PARAMS_SIZE);
   private readonly liftDecay = new Float64Array(DECAY_SIZE);
-  private readonly G = new Float64Array(LEG_SLOTS * 9);
-  private readonly P = new Float64Array(LEG_SLOTS * 3);
+  private readonly G = new Float64Array(NUM_JOINTS * 9);
+  private readonly P = new Float64Array(NUM_JOINTS * 3);
   private readonly fkRot = new Float64Array(NUM_JOINTS * 9);
   private readonly fkA = new Float64Array(NUM_JOINTS * 3);
   private readonly fkB = new Float64Array(NUM_JOINTS * 3);
@@ -115,9 +114,9 @@ export class MotionFinisher {
       throw new Error(`finish: restJoints has ${body.restJoints.length} values, expected ${NUM_JOINTS * 3}`);
     }
     if (!Number.isFinite(body.soleY)) throw new Error(`finish: soleY ${body.soleY} is not a number`);
-    this.J = Float64Array.from(body.restJoints);
-    soleOffsets(this.J, body.soleY, this.sole);
+    // float32 rest joints, as the body stores them (the Python twin rounds them the same way)
     this.skel = { parents: Int32Array.from(PARENTS), restJoints: Float32Array.from(body.restJoints) };
+    soleOffsets(this.skel.restJoints, body.soleY, this.sole);
     this.fps = opts.fps ?? FPS;
   }
 
@@ -171,7 +170,7 @@ export class MotionFinisher {
   private finishStep(frames: Float32Array, steps: readonly FinishStep[], k: number, T: number, opt: FinishOptions, out: Float32Array): StepFinishReport {
     const s = steps[k].start, e = stepEnd(steps, k, T), n = e - s;
     const st = this.states, si = k * STATE, so = (k + 1) * STATE;
-    const W = this.work, F = this.feet, V = this.speed, L = this.lift, G = this.G, P = this.P, J = this.J;
+    const W = this.work, F = this.feet, V = this.speed, L = this.lift, G = this.G, P = this.P;
     const has = st[si + S_HAS] === 1;
     const rep: StepFinishReport = { step: k, seamCm: 0, groundLiftCm: 0, plantedFrames: 0, footLockCm: 0, lockedFrames: 0 };
     for (let i = 0; i < n * FRAME_DIM; i++) W[i] = frames[s * FRAME_DIM + i];
@@ -203,7 +202,7 @@ export class MotionFinisher {
     }
     // foot joint positions and speeds of the seamed frames
     for (let i = 0; i < n; i++) {
-      legForwardKinematics(W, i * FRAME_DIM, J, G, P);
+      forwardKinematics(this.skel, W, i * FRAME_DIM, G, P);
       for (let q = 0; q < 4; q++) {
         const j = FOOT_JOINTS[q];
         F[i * 12 + 3 * q] = P[3 * j]; F[i * 12 + 3 * q + 1] = P[3 * j + 1]; F[i * 12 + 3 * q + 2] = P[3 * j + 2];
@@ -240,7 +239,7 @@ export class MotionFinisher {
     if (opt.feet) {
       for (let i = 0; i < n; i++) {
         const fo = i * FRAME_DIM;
-        legForwardKinematics(W, fo, J, G, P);
+        forwardKinematics(this.skel, W, fo, G, P);
         let locked = false;
         for (let side = 0; side < 2; side++) {
           const b = so + S_FOOT + 4 * side, a3 = 3 * (7 + side);

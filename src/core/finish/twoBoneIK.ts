@@ -1,7 +1,7 @@
 /**
  * Analytic two-bone IK of one SMPL-H leg (hip 1/2 - knee 4/5 - ankle 7/8) with a knee pole.
  *
- * Given the leg's world rotations and positions (contacts.legForwardKinematics) and an ankle target:
+ * Given the frame's world rotations and positions (kinematics.forwardKinematics) and an ankle target:
  * - the hip-to-target distance d is clamped to [|l1 - l2|, l1 + l2] (less IK_REACH_MARGIN);
  * - the bend plane holds the hip-target line and the pole: the current knee's offset from that line
  *   plus POLE_FORWARD (1 cm) of the pelvis' forward axis (+Z of the body frame), which decides only
@@ -14,13 +14,13 @@
  * No allocation.
  */
 import { PARENTS } from '../skeleton';
-import type { Vec } from '../rotations';
+import { matMul, matMulTransA, type Vec } from '../rotations';
 
 export const POLE_FORWARD = 0.01;
 export const IK_REACH_MARGIN = 1e-4;
 
 const R1 = new Float64Array(9), R2 = new Float64Array(9), Gh = new Float64Array(9), Gk = new Float64Array(9);
-const tmp = new Float64Array(9), shin = new Float64Array(3);
+const tmp = new Float64Array(9), R21 = new Float64Array(9), shin = new Float64Array(3);
 
 /** R = the shortest-arc rotation taking unit u to unit v (R = I + K + K^2 / (1 + c)). */
 function arc(ux: number, uy: number, uz: number, vx: number, vy: number, vz: number, R: Float64Array): void {
@@ -32,28 +32,15 @@ function arc(ux: number, uy: number, uz: number, vx: number, vy: number, vz: num
   R[6] = -ky + f * kx * kz; R[7] = kx + f * ky * kz; R[8] = 1 - f * (kx * kx + ky * ky);
 }
 
-function mm(a: Float64Array, ao: number, b: Float64Array, bo: number, out: Float64Array): void {
-  for (let r = 0; r < 3; r++) {
-    const a0 = a[ao + 3 * r], a1 = a[ao + 3 * r + 1], a2 = a[ao + 3 * r + 2];
-    out[3 * r] = a0 * b[bo] + a1 * b[bo + 3] + a2 * b[bo + 6];
-    out[3 * r + 1] = a0 * b[bo + 1] + a1 * b[bo + 4] + a2 * b[bo + 7];
-    out[3 * r + 2] = a0 * b[bo + 2] + a1 * b[bo + 5] + a2 * b[bo + 8];
-  }
-}
-
-/** First two rows of A^T B into f[o..o+6): the local rotation of a child (world B) under a parent (world A). */
-function write6dTransA(a: Float64Array, ao: number, b: Float64Array, bo: number, f: Vec, o: number): void {
-  for (let r = 0; r < 2; r++) {
-    const a0 = a[ao + r], a1 = a[ao + 3 + r], a2 = a[ao + 6 + r];
-    f[o + 3 * r] = a0 * b[bo] + a1 * b[bo + 3] + a2 * b[bo + 6];
-    f[o + 3 * r + 1] = a0 * b[bo + 1] + a1 * b[bo + 4] + a2 * b[bo + 7];
-    f[o + 3 * r + 2] = a0 * b[bo + 2] + a1 * b[bo + 5] + a2 * b[bo + 8];
-  }
+/** The local rotation of a child (world B) under its parent (world A), A^T B, as 6D into f[o..o+6). */
+function writeLocal6d(a: Float64Array, ao: number, b: Float64Array, bo: number, f: Vec, o: number): void {
+  matMulTransA(a, ao, b, bo, tmp, 0);
+  for (let i = 0; i < 6; i++) f[o + i] = tmp[i];
 }
 
 /**
  * Moves the ankle of leg `side` (0 left, 1 right) of the frame at f[o..] to (tx, ty, tz).
- * G, P: world rotations / positions from legForwardKinematics of that frame (G and P are not
+ * G, P: world rotations / positions from forwardKinematics of that frame (G and P are not
  * updated). Returns the distance left between the reached ankle and the target (0 when reachable).
  */
 export function solveLegIK(f: Vec, o: number, side: 0 | 1, G: Float64Array, P: Float64Array, tx: number, ty: number, tz: number): number {
@@ -93,12 +80,11 @@ export function solveLegIK(f: Vec, o: number, side: 0 | 1, G: Float64Array, P: F
   const ex = d * ux - l1 * nbx, ey = d * uy - l1 * nby, ez = d * uz - l1 * nbz;
   const en = Math.hypot(ex, ey, ez);
   arc(shin[0] / l2, shin[1] / l2, shin[2] / l2, ex / en, ey / en, ez / en, R2);
-  mm(R1, 0, G, 9 * hip, Gh); // new hip world rotation
-  mm(R2, 0, R1, 0, tmp);
-  mm(tmp, 0, G, 9 * knee, Gk); // new knee world rotation
-  const pelvis = PARENTS[hip];
-  write6dTransA(G, 9 * pelvis, Gh, 0, f, o + 6 * hip);
-  write6dTransA(Gh, 0, Gk, 0, f, o + 6 * knee);
-  write6dTransA(Gk, 0, G, 9 * ankle, f, o + 6 * ankle); // the ankle keeps its world rotation
+  matMul(R1, 0, G, 9 * hip, Gh); // new hip world rotation
+  matMul(R2, 0, R1, 0, R21);
+  matMul(R21, 0, G, 9 * knee, Gk); // new knee world rotation
+  writeLocal6d(G, 9 * PARENTS[hip], Gh, 0, f, o + 6 * hip);
+  writeLocal6d(Gh, 0, Gk, 0, f, o + 6 * knee);
+  writeLocal6d(Gk, 0, G, 9 * ankle, f, o + 6 * ankle); // the ankle keeps its world rotation
   return Math.abs(d0 - d);
 }

@@ -1,10 +1,10 @@
 import { describe, expect, it } from 'vitest';
 import { FRAME_DIM, TRANS_OFFSET } from '../../../src/core/frame';
 import { decayAt, seamFrames, writeDecay, DECAY_SIZE } from '../../../src/core/finish/inertialize';
-import { legForwardKinematics, LEG_SLOTS } from '../../../src/core/finish/contacts';
+import { forwardKinematics } from '../../../src/core/kinematics';
 import { solveLegIK } from '../../../src/core/finish/twoBoneIK';
 import { MotionFinisher, finishMotion, stepsOf, type FinishStep } from '../../../src/core/finish/finishMotion';
-import { FINISH_BODY, joints, lowestSole, motion, pose, rootZ, standingHeight } from './finishMotions';
+import { FINISH_BODY, SKEL, joints, lowestSole, motion, pose, rootZ, standingHeight } from './finishMotions';
 
 const ALL = { seams: true, ground: true, feet: true };
 const SEAMS = { seams: true, ground: false, feet: false };
@@ -47,13 +47,13 @@ describe('two-bone leg IK', () => {
   it('reaches a reachable target, keeps bone lengths and the foot orientation', () => {
     const p = pose(0.3);
     const f = motion(1, () => p, () => [0.1, -0.2, standingHeight(p)]);
-    const G = new Float64Array(LEG_SLOTS * 9), P = new Float64Array(LEG_SLOTS * 3);
-    legForwardKinematics(f, 0, FINISH_BODY.restJoints, G, P);
+    const G = new Float64Array(52 * 9), P = new Float64Array(52 * 3);
+    forwardKinematics(SKEL, f, 0, G, P);
     const before = { G: G.slice(), P: P.slice() };
     const t = [P[21] + 0.04, P[22] - 0.03, P[23] + 0.02]; // left ankle (7) moved 5.4 cm
     const left = solveLegIK(f, 0, 0, G, P, t[0], t[1], t[2]);
     expect(left).toBe(0);
-    legForwardKinematics(f, 0, FINISH_BODY.restJoints, G, P);
+    forwardKinematics(SKEL, f, 0, G, P);
     for (let c = 0; c < 3; c++) expect(P[21 + c]).toBeCloseTo(t[c], 5);
     const len = (Q: Float64Array, a: number, b: number) => Math.hypot(Q[3 * a] - Q[3 * b], Q[3 * a + 1] - Q[3 * b + 1], Q[3 * a + 2] - Q[3 * b + 2]);
     expect(len(P, 1, 4)).toBeCloseTo(len(before.P, 1, 4), 5);
@@ -69,8 +69,8 @@ describe('two-bone leg IK', () => {
   it('an unreachable target stretches the leg toward it and reports what is left', () => {
     const p = pose(0.2);
     const f = motion(1, () => p, () => [0, 0, standingHeight(p)]);
-    const G = new Float64Array(LEG_SLOTS * 9), P = new Float64Array(LEG_SLOTS * 3);
-    legForwardKinematics(f, 0, FINISH_BODY.restJoints, G, P);
+    const G = new Float64Array(52 * 9), P = new Float64Array(52 * 3);
+    forwardKinematics(SKEL, f, 0, G, P);
     const left = solveLegIK(f, 0, 1, G, P, P[24], P[25], P[26] - 0.3);
     expect(left).toBeGreaterThan(0.2);
     expect(Number.isFinite(f[6 * 5])).toBe(true);
