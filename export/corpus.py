@@ -4,11 +4,12 @@ Bandai-Namco BVH (30 fps, 22 joints) -> takes of continuous clips -> 20 fps -> o
 -> rest phases labelled `stand` -> left-right mirrored copies -> windows [S_p, T, S_c] and
 single-action segments -> train/val/test splits -> export/.cache/corpus/ + reports/corpus.{json,md}.
 
-Takes: in dataset 2, clips n and n+1 of one content and style are joined when their junction gap is
-below the thresholds in junctions.py; a take is cut into blocks of at most BLOCK_CLIPS clips (the
-split unit). Dataset 1 clips are single takes. A sequence = one block of joined clips.
-Splits: per stratum (dataset, content), blocks ordered by sha256 of their id; position i goes to
-train if i % 10 < 8, val if 8, test if 9. Mirrored copies follow their source's split.
+Takes: a take is (dataset, content, style) with its numbered repetitions. In dataset 2, clips n and
+n+1 of one take are joined when their junction gap is below the thresholds in junctions.py, into
+blocks of at most BLOCK_CLIPS clips; dataset 1 clips stand alone. A sequence = one block of joined clips.
+Splits: by take (export/take_split.py: no take in two splits, the test split holds at least a quarter
+of the real stand<->gesture boundaries); mirrored copies follow their source's split. `split_v1` keeps
+the first build's split by block (for measuring what models trained on it have seen).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from . import frame as frame_mod
-from . import junctions, phases, retarget as rt, windows as win
+from . import junctions, phases, retarget as rt, take_split, windows as win
 from .archive import ARCHIVES, Clip, read_archive
 from .bvh import forward_kinematics, local_transforms
 from .mirror import mirror_label, mirror_rotations
@@ -139,17 +140,25 @@ def plan_takes(clips: list[Clip]) -> tuple[list[list[Clip]], list[dict]]:
     return blocks, cands
 
 
-def _split_of(blocks_ids: list[tuple[str, str]]) -> dict[str, str]:
-    """blocks_ids: (block id, stratum). Deterministic hash-ordered split per stratum."""
-    by: dict[str, list[str]] = defaultdict(list)
-    for bid, stratum in blocks_ids:
-        by[stratum].append(bid)
-    out = {}
-    for stratum, ids in by.items():
-        ids.sort(key=lambda s: hashlib.sha256(s.encode()).hexdigest())
-        for i, bid in enumerate(ids):
-            out[bid] = "train" if i % 10 < 8 else ("val" if i % 10 == 8 else "test")
-    return out
+def _assign_splits(sequences: list[dict], block_ids: list[tuple[str, str]]) -> None:
+    """Set every sequence's `split` by take (export/take_split.py) and `split_v1` (the first build's
+    split by block, kept to measure what models trained on it have seen)."""
+    stats: dict[str, list] = {}
+    for s in sequences:
+        if s["mirrored"]:
+            continue
+        segs = [phases.Segment(x["start"], x["end"], x["label"]) for x in s["segments"]]
+        ws = win.sequence_windows(segs, junctions={j["frame"] for j in s["junctions"]})
+        sg = {w.boundary for w in ws if take_split.category(w.label_p, w.label_c) in ("stand_to_gesture", "gesture_to_stand")}
+        st = stats.setdefault(s["take"], [f"{s['dataset']}:{s['content']}", 0, 0, 0])
+        st[1] += s["length"]
+        st[2] += len(sg)
+        st[3] += len({w.boundary for w in ws})
+    by_take = take_split.assign_splits([take_split.TakeStats(t, *v) for t, v in sorted(stats.items())])
+    v1 = take_split.block_split_v1(block_ids)
+    for s in sequences:
+        s["split"] = by_take[s["take"]]
+        s["split_v1"] = v1[s["block"]]
 
 
 def build(data: Path, out: Path, body_path: Path, reports: Path | None, jobs: int = 1) -> dict:
@@ -183,7 +192,6 @@ def build(data: Path, out: Path, body_path: Path, reports: Path | None, jobs: in
     labels = sorted({c.content for c in clips} | {mirror_label(c.content) for c in clips} | {phases.STAND})
     styles = sorted({c.style for c in clips})
     block_ids = [(f"{b[0].name}+{len(b)}", f"{b[0].dataset}:{b[0].content}") for b in blocks]
-    split = _split_of(block_ids)
 
     cand_of = {x["first"]: x for x in cands}
     motion_parts: list[np.ndarray] = []
@@ -202,9 +210,9 @@ def build(data: Path, out: Path, body_path: Path, reports: Path | None, jobs: in
             sequences.append({
                 "id": len(sequences), "name": bid + ("~m" if mirrored else ""), "start": cursor,
                 "length": int(frames.shape[0]), "clips": [c.name for c in block],
-                "clip_ranges": [list(r) for r in done["ranges"]], "take": f"{block[0].dataset}:{block[0].content}:{block[0].style}",
+                "clip_ranges": [list(r) for r in done["ranges"]], "take": take_split.take_id(block[0].dataset, block[0].content, block[0].style),
                 "dataset": block[0].dataset, "content": mirror_label(block[0].content) if mirrored else block[0].content,
-                "style": block[0].style, "mirrored": mirrored, "split": split[bid], "junctions": junc,
+                "style": block[0].style, "mirrored": mirrored, "split": None, "block": bid, "junctions": junc,
                 "ground_shift_m": round(done["ground_shift"], 5),
                 "segments": [{"start": s.start, "end": s.end, "label": mirror_label(s.label) if mirrored else s.label}
                              for s in segs],
@@ -216,6 +224,7 @@ def build(data: Path, out: Path, body_path: Path, reports: Path | None, jobs: in
     _log(f"retargeted {len(blocks)} blocks ({time.time() - t0:.0f} s)")
     timings["retarget_s"] = round(time.time() - t0, 1)
 
+    _assign_splits(sequences, block_ids)
     wins, singles = _windows(sequences, labels, styles)
     motion = np.concatenate(motion_parts)  # (F_total, 315)
     out.mkdir(parents=True, exist_ok=True)
@@ -313,7 +322,7 @@ def _windows(sequences: list[dict], labels: list[str], styles: list[str]) -> tup
         for w in win.sequence_windows(segs, junctions={j["frame"] for j in s["junctions"]}):
             inside = [j for j in s["junctions"] if w.start < j["frame"] < w.start + w.length]
             wins.append({"seq": s["id"], "start": w.start, "len_p": w.len_p, "len_t": w.len_t, "len_c": w.len_c,
-                         "label_p": w.label_p, "label_c": w.label_c, "style": s["style"], "kind": w.kind,
+                         "label_p": w.label_p, "label_c": w.label_c, "boundary": w.boundary, "style": s["style"], "kind": w.kind,
                          "gap_root_cm": max([j["root_cm"] for j in inside], default=0.0),
                          "gap_pose_cm": max([j["pose_cm"] for j in inside], default=0.0),
                          "split": s["split"], "mirrored": s["mirrored"], "dataset": s["dataset"]})

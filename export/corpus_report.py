@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import take_split
+
 FPS = 20.0
 GAP_BINS = [0, 0.25, 0.5, 1, 1.5, 2, 3, 4, 5, 7.5, 10, 20, 50, 100, 1e9]
 LOCOMOTION_PREFIX = ("walk", "run", "dash")
@@ -124,6 +126,7 @@ def summarize(corpus: Path, timings: dict | None = None) -> dict:
         "clips_per_content": {k: dict(sorted(c.items())) for k, c in sorted(clips.items())},
         "sequences": dict(Counter(s["split"] for s in real)),
         "leakage_check": _leakage(seqs),
+        "by_take": take_split.split_summary(wins, seqs),
     }
     frames_real = sum(s["length"] for s in real)
     counts = {
@@ -264,6 +267,7 @@ def to_markdown(r: dict) -> str:
            "gestures).", ""]
     md += ["## Splits", "",
            f"Sequences per split (real): {sp['sequences']}. Leakage check: {sp['leakage_check']}.", "",
+           *(take_split.summary_markdown(sp["by_take"]) if "by_take" in sp else []),
            "Minutes per label (real clips; mirrored copies double them and follow their source's split):", "",
            _table([[k, v.get("train", 0), v.get("val", 0), v.get("test", 0)] for k, v in sp["minutes_per_label"].items()],
                   ["label", "train", "val", "test"]), "",

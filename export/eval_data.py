@@ -32,12 +32,18 @@ class Windows:
     prev_action: np.ndarray
     action: np.ndarray
     style: np.ndarray
+    boundary: np.ndarray | None = None  # (N,) id of the distinct boundary (crops share it); default: own id
+    seen_v1: np.ndarray | None = None  # (N,) bool: its block was in the first (block) split's train
 
     def __post_init__(self) -> None:
         n = self.frames.shape[0]
         if self.frames.ndim != 3 or self.frames.shape[2] != 315:
             raise ValueError(f"eval_data.Windows: frames must be (N, W, 315), got {self.frames.shape}")
-        for name in ("prev_len", "trans_len", "curr_len", "prev_action", "action", "style"):
+        if self.boundary is None:
+            self.boundary = np.arange(n, dtype=np.int64)
+        if self.seen_v1 is None:
+            self.seen_v1 = np.zeros(n, bool)
+        for name in ("prev_len", "trans_len", "curr_len", "prev_action", "action", "style", "boundary", "seen_v1"):
             v = getattr(self, name)
             if np.shape(v) != (n,):
                 raise ValueError(f"eval_data.Windows: {name} must have shape ({n},), got {np.shape(v)}")
@@ -50,7 +56,13 @@ class Windows:
 
     def subset(self, idx: np.ndarray) -> "Windows":
         return Windows(*(getattr(self, k)[idx] for k in ("frames", "prev_len", "trans_len", "curr_len",
-                                                         "prev_action", "action", "style")))
+                                                         "prev_action", "action", "style", "boundary", "seen_v1")))
+
+    def one_per_boundary(self, rng: np.random.Generator) -> np.ndarray:
+        """Sorted window indices, one random crop of each distinct boundary."""
+        order = rng.permutation(len(self))
+        _, first = np.unique(self.boundary[order], return_index=True)
+        return np.sort(order[first])
 
     def part(self, i: int, which: str) -> np.ndarray:
         lp, lt, lc = int(self.prev_len[i]), int(self.trans_len[i]), int(self.curr_len[i])
@@ -70,6 +82,8 @@ class EvalData:
     segment_labels: dict[tuple[str, bool], np.ndarray] = field(default_factory=dict)
     segment_styles: dict[tuple[str, bool], np.ndarray] = field(default_factory=dict)
     source: str = ""
+    # split -> real sequences [(frames (L, 315), junction frames)], for in-clip references
+    sequences: dict[str, list[tuple[np.ndarray, list[int]]]] = field(default_factory=dict)
 
     def joints(self, motions: list[np.ndarray], max_len: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """FK of a list of (L_i, 315) motions -> padded body joints (N, T, 22, 3) float32 and lengths (N,).
@@ -158,13 +172,17 @@ def load_eval_data(corpus: str | Path | None = None, body: str | Path | None = N
         n = len(idx)
         frames = np.zeros((n, 120, 315), np.float32)
         cols = {k: np.zeros(n, np.int64) for k in ("prev_len", "trans_len", "curr_len", "prev_action", "action", "style")}
+        keys = []
         for k, i in enumerate(idx):
             w = c.window(i)
             frames[k, :len(w.motion)] = w.motion
             for name, v in (("prev_len", w.len_p), ("trans_len", w.len_t), ("curr_len", w.len_c),
                             ("prev_action", w.label_p), ("action", w.label_c), ("style", w.style)):
                 cols[name][k] = v
-        windows[split] = Windows(frames, **cols)
+            keys.append((c.windows[i]["seq"], c.windows[i]["start"] + w.len_p))  # one key per boundary
+        boundary = np.unique(np.array(keys, np.int64).reshape(-1, 2), axis=0, return_inverse=True)[1].reshape(-1)
+        seen = np.array([c.sequences[c.windows[i]["seq"]].get("split_v1") == "train" for i in idx], bool)
+        windows[split] = Windows(frames, **cols, boundary=boundary.astype(np.int64), seen_v1=seen.reshape(n))
     seg_frames, seg_labels, seg_styles = {}, {}, {}
     for split in corpus_data.SPLITS:
         for mirrored in (False, True):
@@ -173,5 +191,7 @@ def load_eval_data(corpus: str | Path | None = None, body: str | Path | None = N
             seg_labels[(split, mirrored)] = np.array([c.label_id(c.segments[i]["label"]) for i in idx], np.int64)
             seg_styles[(split, mirrored)] = np.array([c.style_id(c.segments[i]["style"]) for i in idx], np.int64)
     source = f"{c.path} (body sha256 {info_sha})"
+    sequences = {"test": [(np.array(c.sequence_motion(s["id"]), np.float32), [j["frame"] for j in s["junctions"]])
+                          for s in c.sequences if s["split"] == "test" and not s["mirrored"]]}
     return EvalData(list(c.labels), np.asarray(b.rest_joints, np.float32), list(b.parents), windows,
-                    seg_frames, seg_labels, seg_styles, source)
+                    seg_frames, seg_labels, seg_styles, source, sequences)

@@ -1,7 +1,20 @@
-"""The long-term section of the evaluation: recurrent steps over random walks of the TEST-split label
-pairs; per step recognizer top-1 of the step's action, transition FID against real test transitions,
-foot height and penetration. MACVAE face-front and zero-canonicalized, and the ACTOR + interpolation
-baselines (unaligned and aligned)."""
+"""The long-term section of the evaluation (issue #14): 20 recurrent steps whose label changes at every
+step, drawn over ALL labels (not only the pairs of the test split).
+
+Methods: MACVAE (+ ablations present), from ACTOR's first step (rollout.multiact); ACTOR +
+interpolation, every step placed on the previous (baselines.interp_rollout, aligned); ACTOR +
+inertialization (every step's ACTOR motion inertialized from the previous step); `<m>+finish` for a
+registered post-process (applied to the whole long motion, step starts and transition lengths given).
+Per step k (lists of `steps` triples):
+- long_term.<m>.top1: recognizer top-1 of step k's action against its label;
+- long_term.<m>.foot_height / .penetration: lowest foot joint above / below z = 0 over the step's frames
+  (transition + action), m;
+- long_term.<m>.skate / .skate_ratio: foot skate of the step's frames (foot_metrics, m/s) and its ratio
+  to the real test skate;
+- long_term.<m>.jump_cm: the seam jump into the step (none for step 1).
+Per category of (previous label, label) over steps 2..: long_term_category.<m>.<category>.top1.
+Reference: long_term.real_test.{foot_height, penetration, skate} (real test sequences).
+"""
 
 from __future__ import annotations
 
@@ -9,77 +22,119 @@ import time
 
 import numpy as np
 
-from . import baselines, metrics
-from .evaluate import INTERP_METHODS, LONG_TERM_METHODS, _capped, _out_of_time, _style
-from .rollout import multiact
+from . import baselines, foot_metrics, seams
+from . import inertialize as inert
+from .eval_boundaries import Context, out_of_time
+from .eval_collect import Collector
+from .eval_methods import FINISH, MACVAE_METHODS
+from .rollout import LongMotion, StepSpan, actor_step, multiact
+from .take_split import category
+
+LONG_TERM_BASES = MACVAE_METHODS + ("actor_interp", "inertialized")
 
 
-def label_walks(pairs: np.ndarray, n: int, steps: int, rng: np.random.Generator) -> np.ndarray:
-    """(n, steps) label sequences: random walks over the (prev, next) pairs seen in the test split."""
-    succ: dict[int, list[int]] = {}
-    for a, b in pairs:
-        succ.setdefault(int(a), []).append(int(b))
-    succ = {a: sorted(set(v)) for a, v in succ.items()}
-    if not succ:
-        raise ValueError("eval_long_term.label_walks: no label pairs")
-    starts = sorted(succ)
+def change_every_step(n: int, steps: int, n_labels: int, rng: np.random.Generator) -> np.ndarray:
+    """(n, steps) label ids, uniform over all labels, each differing from the step before."""
+    if n_labels < 2:
+        raise ValueError(f"eval_long_term.change_every_step: need at least 2 labels, got {n_labels}")
     out = np.zeros((n, steps), np.int64)
-    for i in range(n):
-        cur = int(rng.choice(starts))
-        out[i, 0] = cur
-        for k in range(1, steps):
-            nxt = succ.get(cur)
-            cur = int(rng.choice(nxt)) if nxt else int(rng.choice(starts))  # dead end: restart
-            out[i, k] = cur
+    out[:, 0] = rng.integers(0, n_labels, size=n)
+    for k in range(1, steps):
+        d = rng.integers(0, n_labels - 1, size=n)
+        out[:, k] = d + (d >= out[:, k - 1])
     return out
 
 
+def inertial_rollout(actor, labels: np.ndarray, trans_len: np.ndarray, action_len: np.ndarray, gen, style) -> list[LongMotion]:
+    """ACTOR's step k (one frame longer than transition + action), placed on the previous step's last
+    frame and inertialized from it (export/inertialize.py)."""
+    b, s = labels.shape
+    first = actor_step(actor, labels[:, 0], action_len[labels[:, 0]], style, gen)
+    parts = [[f] for f in first]
+    spans = [[StepSpan(int(labels[i, 0]), 0, 0, len(first[i]))] for i in range(b)]
+    last = first
+    for k in range(1, s):
+        lab = labels[:, k]
+        nxt = actor_step(actor, lab, trans_len[lab] + action_len[lab] + 1, style, gen)
+        new_last = []
+        for i in range(b):
+            lt = int(trans_len[lab[i]])
+            out = inert.inertialize(last[i], baselines.align_to(last[i][-1], nxt[i]), lt)
+            start = spans[i][-1].end
+            parts[i].append(out)
+            spans[i].append(StepSpan(int(lab[i]), start, start + lt, start + len(out)))
+            new_last.append(out[lt:])
+        last = new_last
+    return [LongMotion(np.concatenate(p).astype(np.float32), sp) for p, sp in zip(parts, spans)]
 
-def long_term(data, rec, models, settings, rng, gen, real, log, run_start: float | None = None) -> dict:
-    test_w = data.windows["test"]
-    actor = models.get("actor")
-    if actor is None:
-        return {}
-    pairs = np.stack([test_w.prev_action, test_w.action], 1)
-    tl, al = data.mean_lengths("test")
-    methods = [m for m in LONG_TERM_METHODS if m in models or m in INTERP_METHODS]
-    steps = settings.long_steps
-    vals: dict[str, np.ndarray] = {}
+
+def _rollout(ctx: Context, name: str, labels, tl, al, style) -> list[LongMotion]:
+    base = name[:-len(FINISH)] if name.endswith(FINISH) else name
+    models, actor = ctx.gens.models, ctx.gens.models["actor"]
+    st = style if getattr(actor.config, "use_style", False) else np.zeros_like(style)
+    if base in MACVAE_METHODS:
+        seqs = multiact(actor, models[base], labels, tl, al, ctx.gen, style=st)
+    elif base == "actor_interp":
+        seqs = baselines.interp_rollout(actor, labels, tl, al, ctx.gen, aligned=True, style=st)
+    elif base == "inertialized":
+        seqs = inertial_rollout(actor, labels, tl, al, ctx.gen, st)
+    else:
+        raise ValueError(f"eval_long_term: unknown long-term method {name!r}")
+    if name != base:
+        fn = ctx.gens.post[name]
+        for m in seqs:
+            out = np.asarray(fn(m.frames, [s.trans_start for s in m.steps],
+                                [s.action_start - s.trans_start for s in m.steps],
+                                ctx.gens.rest_joints, ctx.gens.parents, dict(ctx.gens.post_options)))
+            if out.shape != m.frames.shape:
+                raise ValueError(f"eval_long_term: post-process of {name} returned {out.shape}, expected {m.frames.shape}")
+            m.frames = out.astype(np.float32)
+    return seqs
+
+
+def long_term_methods(methods: list[str]) -> list[str]:
+    return [m for m in methods if (m[:-len(FINISH)] if m.endswith(FINISH) else m) in LONG_TERM_BASES]
+
+
+def long_term_section(ctx: Context, methods: list[str], lengths, col: Collector, steps: int, sequences: int,
+                      share: float) -> dict:
+    if "actor" not in ctx.gens.models:
+        return {"reps": 0}
+    tl, al = lengths
+    labels_all = ctx.data.labels
+    for k, v in (("foot_height", ctx.ref.foot_height), ("penetration", ctx.ref.penetration), ("skate", ctx.ref.skate)):
+        col.add(f"long_term.real_test.{k}", v)
     t_sec = time.time()
-    for r in range(settings.reps):
+    for r in range(ctx.reps):
         tr = time.time()
-        labels = label_walks(pairs, settings.long_sequences, steps, rng)
-        ref = _capped(test_w.action, settings.cap_per_label, rng, test_w.trans_len > 0)
-        pos = {int(k): n for n, k in enumerate(real["test"]["t_index"])}
-        ft_ref = real["test"]["t_feats"][[pos[i] for i in ref]]
-        style = rng.choice(test_w.style, size=settings.long_sequences)  # one style per sequence
-        for name in methods:
-            if name in INTERP_METHODS:
-                seqs = baselines.interp_rollout(actor, labels, tl, al, gen, aligned=name == "actor_interp_aligned",
-                                                style=_style(actor, style))
-            else:
-                if getattr(models[name].config, "use_style", False) != getattr(actor.config, "use_style", False):
-                    raise ValueError(f"evaluate: {name} and actor disagree on use_style")
-                seqs = multiact(actor, models[name], labels, tl, al, gen, style=_style(actor, style))
+        labels = change_every_step(sequences, steps, len(labels_all), ctx.rng)
+        style = ctx.rng.choice(ctx.data.windows["test"].style, size=sequences)
+        for name in long_term_methods(methods):
+            seqs = _rollout(ctx, name, labels, tl, al, style)
+            j, ln = ctx.data.joints([m.frames for m in seqs])
+            hits: dict[str, list[bool]] = {}
             for k in range(steps):
                 acts = [m.action(k) for m in seqs]
-                lg, _, (h, p) = rec.with_foot(acts)
-                row = {"top1": metrics.topk_accuracy(lg, labels[:, k], 1), "foot_height": h, "penetration": p,
-                       "transition_fid": np.nan}
+                lg, _ = ctx.rec(acts)
+                ok = lg.argmax(1) == labels[:, k]
+                col.add_steps(f"long_term.{name}.top1", k, float(ok.mean()), steps)
+                spans = [m.steps[k] for m in seqs]
+                step_j = [j[i, s.trans_start:s.end] for i, s in enumerate(spans)]
+                hp = np.array([foot_metrics.height_and_penetration(x) for x in step_j])
+                col.add_steps(f"long_term.{name}.foot_height", k, float(hp[:, 0].mean()), steps)
+                col.add_steps(f"long_term.{name}.penetration", k, float(hp[:, 1].mean()), steps)
+                sk = foot_metrics.skate_of(step_j, ctx.fps)
+                col.add_steps(f"long_term.{name}.skate", k, sk, steps)
+                col.add_steps(f"long_term.{name}.skate_ratio", k, sk / ctx.ref.skate if ctx.ref.skate > 0 else np.nan, steps)
                 if k > 0:
-                    trans = [m.transition(k) for m in seqs if len(m.transition(k))]
-                    if len(trans) >= 2:
-                        _, tf = rec(trans)
-                        row["transition_fid"] = metrics.fid(tf, ft_ref)
-                for key, v in row.items():
-                    vals.setdefault(f"long_term.{name}.{key}", np.full((settings.reps, steps), np.nan))[r, k] = v
-        log(f"evaluate: repetition {r + 1}/{settings.reps} long-term in {time.time() - tr:.0f}s")
-        if _out_of_time(settings, r, t_sec, 0.95 if run_start is not None else 0.45, run_start):
-            log(f"evaluate: time budget: long-term stops after {r + 1} repetitions")
+                    tab = seams.seam_table([j[i, :ln[i]] for i in range(len(seqs))], [s.trans_start for s in spans], ctx.fps)
+                    col.add_steps(f"long_term.{name}.jump_cm", k, float(tab["jump_cm"].mean()), steps)
+                    for i, o in enumerate(ok):
+                        hits.setdefault(category(labels_all[labels[i, k - 1]], labels_all[labels[i, k]]), []).append(bool(o))
+            for c, v in hits.items():
+                col.add(f"long_term_category.{name}.{c}.top1", float(np.mean(v)))
+        ctx.log(f"evaluate: long-term repetition {r + 1}/{ctx.reps} ({sequences} x {steps} steps) in {time.time() - tr:.0f}s")
+        if out_of_time(ctx, r, t_sec, share):
+            ctx.log(f"evaluate: time budget: long-term stops after {r + 1} repetitions")
             break
-    done = r + 1
-    out: dict = {"_long_reps": done}
-    for key, v in vals.items():
-        v = v[:done]
-        out[key] = [None if np.isnan(v[:, k]).any() else metrics.mean_interval(v[:, k]) for k in range(steps)]
-    return out
+    return {"reps": r + 1, "sequences": sequences, "steps": steps}

@@ -1,6 +1,8 @@
 """reports/eval.json, reports/eval.md and reports/eval/*.png from the results of export/evaluate.py.
 
-The markdown states each paper claim as measured here: "holds" or "does NOT hold", with the figures.
+The markdown states each paper claim as measured here: "holds", "does NOT hold" or "within noise",
+with its figures, and every FID beside the real-vs-real floor of the same sample size.
+    python -m export.eval_report [reports]     # rewrite eval.md and the plots from eval.json
 """
 
 from __future__ import annotations
@@ -14,13 +16,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-ACTION_METRICS = ("fid_train", "fid_test", "top1", "top5", "diversity", "multimodality", "foot_height", "penetration")
-TRANSITION_METRICS = ("fid_train", "fid_test", "peak_jerk", "jerk_area")
-ACTION_ROWS = ("real_train", "real_test", "macvae", "actor", "macvae_zero_canon", "macvae_prevnet_all",
-               "macvae_shared_latent")
-TRANSITION_ROWS = ("real_test", "macvae", "actor_interp", "actor_interp_aligned", "macvae_zero_canon",
-                   "macvae_prevnet_all", "macvae_shared_latent")
-LONG_ROWS = ("macvae", "macvae_zero_canon", "actor_interp", "actor_interp_aligned")
+from .fid_protocol import difference_verdict, small_sample_note, verdict  # noqa: E402
+from .take_split import CATEGORIES  # noqa: E402
+
+SEAM_COLS = ("jump_cm", "jump_real_matched", "jump_max_cm_median", "jump_max_cm_p90", "velocity_mismatch",
+             "velocity_mismatch_real_matched", "freeze_ratio")
+LONG_COLS = ("top1", "foot_height", "penetration", "skate_ratio", "jump_cm")
 
 
 def _fmt(t, digits=3) -> str:
@@ -30,119 +31,147 @@ def _fmt(t, digits=3) -> str:
     return f"{m:.{digits}f} ± {(hi - lo) / 2:.{digits}f}"
 
 
-def _table(res: dict, section: str, rows, cols) -> list[str]:
-    present = [r for r in rows if any(f"{section}.{r}.{c}" in res for c in cols)]
-    lines = ["| method | " + " | ".join(cols) + " |", "|---" * (len(cols) + 1) + "|"]
-    for r in present:
-        lines.append(f"| {r} | " + " | ".join(_fmt(res.get(f"{section}.{r}.{c}")) for c in cols) + " |")
-    return lines
-
-
-def _mean(res, key, step=None):
+def _m(res, key, step=None):
     v = res.get(key)
-    if v is None:
-        return None
-    if step is not None:
-        if step >= len(v) or v[step] is None:
-            return None
-        v = v[step]
-    return v[0]
+    if v is not None and step is not None:
+        v = v[step] if step < len(v) else None
+    return None if v is None else v[0]
 
 
-def _n(x) -> str:
-    return "n/a" if x is None else f"{x:.4g}"
+def _n(x, d=3) -> str:
+    return "n/a" if x is None else f"{x:.{d}f}"
 
 
-def _claim(text: str, holds: bool | None, figures: str) -> str:
-    verdict = "n/a (missing inputs)" if holds is None else ("holds" if holds else "does NOT hold")
-    return f"- {text}: **{verdict}** ({figures})"
-
-
-def claims(res: dict) -> list[str]:
-    out = []
-    m, a = _mean(res, "transition.macvae.fid_test"), _mean(res, "transition.actor_interp.fid_test")
-    out.append(_claim("MACVAE transitions are more realistic than ACTOR + linear interpolation (FID_test)",
-                      None if m is None or a is None else m < a, f"{_n(m)} vs {_n(a)}"))
-    al = _mean(res, "transition.actor_interp_aligned.fid_test")
-    out.append(_claim("MACVAE beats ACTOR + interpolation after aligning too (transition FID_test)",
-                      None if m is None or al is None else m < al, f"{_n(m)} vs {_n(al)}"))
-    pj, pr = _mean(res, "transition.macvae.peak_jerk"), _mean(res, "transition.real_test.peak_jerk")
-    pa = _mean(res, "transition.actor_interp.peak_jerk")
-    out.append(_claim("MACVAE's peak transition jerk is closer to real than ACTOR + interpolation's",
-                      None if None in (pj, pr, pa) else abs(pj - pr) < abs(pa - pr), f"macvae {_n(pj)}, interp {_n(pa)}, real {_n(pr)}"))
-    for step_key, text in (("top1", "Face-front keeps long-term accuracy above zero-canonicalization at the last step"),
-                           ("foot_height", "Face-front keeps the feet nearer the ground than zero-canonicalization at the last step")):
-        lt = res.get(f"long_term.macvae.{step_key}")
-        if lt:
-            last = len(lt) - 1
-            f, z = _mean(res, f"long_term.macvae.{step_key}", last), _mean(res, f"long_term.macvae_zero_canon.{step_key}", last)
-            ref = _mean(res, "action.real_test.foot_height")
-            if step_key == "top1":
-                holds = None if f is None or z is None else f > z
-                fig = f"step {last + 1}: face-front {_n(f)}, zero {_n(z)}"
-            else:
-                holds = None if None in (f, z, ref) else abs(f - ref) < abs(z - ref)
-                fig = f"step {last + 1}: face-front {_n(f)} m, zero {_n(z)} m, real test {_n(ref)} m"
-            out.append(_claim(text, holds, fig))
-    fh = res.get("long_term.macvae.foot_height")
-    ref = _mean(res, "action.real_test.foot_height")
-    if fh:
-        last = len(fh) - 1
-        f = _mean(res, "long_term.macvae.foot_height", last)
-        out.append(_claim("Face-front MACVAE keeps the feet on the ground over the whole sequence "
-                          "(lowest foot joint within 5 cm of the real test height at the last step)",
-                          None if f is None or ref is None else abs(f - ref) <= 0.05,
-                          f"step {last + 1}: {_n(f)} m vs real {_n(ref)} m"))
-    d, p, s = (_mean(res, f"transition.{k}.fid_test") for k in ("macvae", "macvae_prevnet_all", "macvae_shared_latent"))
-    out.append(_claim("PrevNet on the last 4 frames beats PrevNet on the whole S_p (transition FID_test)",
-                      None if d is None or p is None else d < p, f"{_n(d)} vs {_n(p)}"))
-    out.append(_claim("Separate transition/action latents beat one shared latent (transition FID_test)",
-                      None if d is None or s is None else d < s, f"{_n(d)} vs {_n(s)}"))
-    d1, s1 = _mean(res, "action.macvae.top1"), _mean(res, "action.macvae_shared_latent.top1")
-    out.append(_claim("Separate latents keep action accuracy at least as high as a shared latent",
-                      None if d1 is None or s1 is None else d1 >= s1, f"{_n(d1)} vs {_n(s1)}"))
+def _rows(res: dict, methods: list[str], section: str, cols) -> list[str]:
+    out = ["| method | " + " | ".join(cols) + " |", "|---" * (len(cols) + 1) + "|"]
+    for r in methods:
+        if any(f"{section}.{r}.{c}" in res for c in cols):
+            out.append(f"| {r} | " + " | ".join(_fmt(res.get(f"{section}.{r}.{c}")) for c in cols) + " |")
     return out
 
 
-def _plot_steps(res: dict, metric: str, ylabel: str, path: Path, ref: float | None = None) -> None:
+def _claim(text: str, verdict_: str, figures: str) -> str:
+    return f"- {text}: **{verdict_}** ({figures})"
+
+
+def claims(res: dict) -> list[str]:
+    """The paper's claims and ours, each 'holds', 'does NOT hold', 'within noise' or 'n/a'."""
+    out = []
+    floor = res.get("fid_floor.transition")
+    m, a = res.get("transition.macvae.fid"), res.get("transition.actor_interp.fid")
+    if m and a:
+        d = difference_verdict(m, a, floor)
+        out.append(_claim("MACVAE transitions are more realistic than ACTOR + linear interpolation given the real S_p "
+                          "(transition FID vs disjoint real test)", "within noise" if d == "within noise" else
+                          ("holds" if d == "lower" else "does NOT hold"),
+                          f"{_n(m[0])} vs {_n(a[0])}; real-vs-real floor {_n(floor and floor[0])}"))
+    i = res.get("transition.inertialized.fid")
+    if m and i:
+        d = difference_verdict(m, i, floor)
+        out.append(_claim("MACVAE transitions beat an inertialized blend of ACTOR's motion (transition FID)",
+                          "within noise" if d == "within noise" else ("holds" if d == "lower" else "does NOT hold"),
+                          f"{_n(m[0])} vs {_n(i[0])}; floor {_n(floor and floor[0])}"))
+    pm, pa, pr = (_m(res, f"transition.{k}.peak_jerk") for k in ("macvae", "actor_interp", "real_in_clip"))
+    if None not in (pm, pa, pr):
+        out.append(_claim("MACVAE's transition peak jerk is closer to real in-clip motion than ACTOR + interpolation's",
+                          "holds" if abs(pm - pr) < abs(pa - pr) else "does NOT hold",
+                          f"macvae {_n(pm, 1)}, actor_interp {_n(pa, 1)}, real in-clip {_n(pr, 1)} m/s³"))
+    jm, jr = _m(res, "seam.macvae.jump_cm"), _m(res, "seam.macvae.jump_real_matched")
+    fr = _m(res, "seam.macvae.freeze_ratio")
+    if jm is not None and jr is not None:
+        out.append(_claim("MACVAE continues S_p without a visible seam (jump within 2x real motion at matched speed, "
+                          "freeze ratio >= 0.5)", "holds" if jm <= 2 * jr and (fr or 0) >= 0.5 else "does NOT hold",
+                          f"jump {_n(jm, 2)} cm vs real {_n(jr, 2)} cm; freeze ratio {_n(fr, 2)}"))
+    lc, top = _m(res, "label_change.macvae.top1"), _m(res, "action.macvae.top1")
+    if lc is not None:
+        out.append(_claim("MACVAE performs the requested label when it differs from the previous one (top-1 >= 0.5)",
+                          "holds" if lc >= 0.5 else "does NOT hold",
+                          f"top-1 {_n(lc)} on label changes, {_n(top)} when the label is the real next one"))
+    for key, text in (("top1", "Face-front keeps long-term accuracy above zero-canonicalization at the last step"),
+                      ("foot_height", "Face-front keeps the feet nearer the ground than zero-canonicalization at the last step")):
+        lt = res.get(f"long_term.macvae.{key}")
+        if lt and res.get(f"long_term.macvae_zero_canon.{key}"):
+            last = len(lt) - 1
+            f, z = _m(res, f"long_term.macvae.{key}", last), _m(res, f"long_term.macvae_zero_canon.{key}", last)
+            ref = _m(res, "long_term.real_test.foot_height") if key == "foot_height" else None
+            holds = f > z if key == "top1" else abs(f - ref) < abs(z - ref)
+            out.append(_claim(text, "holds" if holds else "does NOT hold", f"step {last + 1}: face-front {_n(f)}, zero {_n(z)}"))
+    fh = res.get("long_term.macvae.foot_height")
+    ref = _m(res, "long_term.real_test.foot_height")
+    if fh and ref is not None:
+        last = len(fh) - 1
+        f = _m(res, "long_term.macvae.foot_height", last)
+        out.append(_claim("MACVAE keeps the ground under the feet over the sequence (lowest foot within 2 cm of real "
+                          "at the last step)", "holds" if abs(f - ref) <= 0.02 else "does NOT hold",
+                          f"step {last + 1}: {_n(f)} m vs real test {_n(ref)} m"))
+    d, p, s = (res.get(f"transition.{k}.fid") for k in ("macvae", "macvae_prevnet_all", "macvae_shared_latent"))
+    for other, text in ((p, "PrevNet on the last 4 frames beats PrevNet on the whole S_p (transition FID)"),
+                        (s, "Separate transition/action latents beat one shared latent (transition FID)")):
+        if d and other:
+            v = difference_verdict(d, other, floor)
+            out.append(_claim(text, "within noise" if v == "within noise" else ("holds" if v == "lower" else "does NOT hold"),
+                              f"{_n(d[0])} vs {_n(other[0])}; floor {_n(floor and floor[0])}"))
+    return out
+
+
+def checks(res: dict) -> dict:
+    """Pass/fail targets for what a viewer sees (the next issue's goals); absent inputs -> pass None."""
+    def c(value, threshold, op, text):
+        if value is None or threshold is None:
+            return {"pass": None, "value": value, "threshold": threshold, "text": text}
+        ok = value <= threshold if op == "<=" else value >= threshold
+        return {"pass": bool(ok), "value": value, "threshold": threshold, "op": op, "text": text}
+    jr = _m(res, "seam.macvae.jump_real_matched")
+    lt = res.get("long_term.macvae.foot_height") or []
+    ref = _m(res, "long_term.real_test.foot_height")
+    last = _m(res, "long_term.macvae.foot_height", len(lt) - 1) if lt else None
+    return {"seam_jump": c(_m(res, "seam.macvae.jump_cm"), None if jr is None else 2 * jr, "<=",
+                           "MACVAE seam jump <= 2 x real in-clip motion at matched speed (cm)"),
+            "freeze": c(_m(res, "seam.macvae.freeze_ratio"), 0.5, ">=", "MACVAE freeze ratio >= 0.5"),
+            "label_change": c(_m(res, "label_change.macvae.top1"), 0.5, ">=",
+                              "MACVAE top-1 on requested label changes >= 0.5"),
+            "feet_step_last": c(None if last is None or ref is None else abs(last - ref), 0.02, "<=",
+                                "|MACVAE lowest-foot height at the last long-term step - real| <= 0.02 m")}
+
+
+def _plot(ax_fn, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 4))
-    for r in LONG_ROWS:
-        v = res.get(f"long_term.{r}.{metric}")
-        if not v:
-            continue
-        steps = [k + 1 for k, t in enumerate(v) if t is not None]
-        mean = [t[0] for t in v if t is not None]
-        ax.plot(steps, mean, marker="o", ms=3, label=r)
-        ax.fill_between(steps, [t[1] for t in v if t is not None], [t[2] for t in v if t is not None], alpha=0.2)
-    if ref is not None:
-        ax.axhline(ref, color="k", ls="--", lw=1, label="real test")
-    ax.set_xlabel("recurrent step")
-    ax.xaxis.get_major_locator().set_params(integer=True)
-    ax.set_ylabel(ylabel)
+    ax_fn(ax)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def _plot_steps(res: dict, methods, metric: str, ylabel: str, path: Path, ref: float | None = None) -> None:
+    def draw(ax):
+        for r in methods:
+            v = res.get(f"long_term.{r}.{metric}")
+            if not v:
+                continue
+            ks = [k + 1 for k, t in enumerate(v) if t is not None]
+            ax.plot(ks, [t[0] for t in v if t is not None], marker="o", ms=3, label=r)
+            ax.fill_between(ks, [t[1] for t in v if t is not None], [t[2] for t in v if t is not None], alpha=0.2)
+        if ref is not None:
+            ax.axhline(ref, color="k", ls="--", lw=1, label="real test")
+        ax.set_xlabel("recurrent step")
+        ax.set_ylabel(ylabel)
+    _plot(draw, path)
 
 
 def _plot_jerk(res: dict, path: Path) -> None:
-    curves = res.get("meta", {}).get("jerk_curves", {})
-    off = res.get("meta", {}).get("jerk_curve_offset", 0)
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for name, c in curves.items():
-        xs = [off + k for k, v in enumerate(c) if v is not None]
-        ax.plot(xs, [v for v in c if v is not None], label=name, lw=2 if name == "real_test" else 1.2,
-                color="k" if name == "real_test" else None)
-    ax.axvline(0, color="grey", lw=0.8, ls=":")
-    ax.set_xlabel("frame relative to the transition start (20 fps)")
-    ax.set_ylabel("mean joint jerk (m/s³)")
-    ax.set_yscale("log")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    curves = res.get("meta", {}).get("sections", {}).get("boundaries", {}).get("curves", {})
+
+    def draw(ax):
+        for name, c in curves.items():
+            ax.plot([k - 3 for k in range(len(c))], c, label=name, lw=2 if name.startswith("real") else 1.2,
+                    ls="--" if name.startswith("real") else "-")
+        ax.axvline(0, color="grey", lw=0.8, ls=":")
+        ax.set_xlabel("jerk stencil start relative to the seam - 3 (stencil 0 = last 3 S_p frames + first generated)")
+        ax.set_ylabel("max-joint jerk (m/s³), mean over samples")
+        ax.set_yscale("log")
+    _plot(draw, path)
 
 
 def _json_safe(x):
@@ -155,126 +184,129 @@ def _json_safe(x):
     return x
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Rewrite eval.md and the plots from an existing eval.json: python -m export.eval_report [reports]."""
-    import sys
-    out = Path((argv if argv is not None else sys.argv[1:] or ["reports"])[0])
-    write_report(json.loads((out / "eval.json").read_text()), out)
+def _fid_rows(res: dict, methods: list[str], section: str, floor_key: str, n: int | None, dim: int) -> list[str]:
+    floor = res.get(floor_key)
+    note = small_sample_note(n, dim) if n else ""
+    out = ["| method | FID vs disjoint real test | verdict | FID vs real train |", "|---|---|---|---|",
+           f"| real test (half A) vs real test (half B): the floor | {_fmt(floor)} | floor | "
+           f"{_fmt(res.get(floor_key.replace('fid_floor', 'fid_floor_train')))} |"]
+    for r in methods:
+        v = res.get(f"{section}.{r}.fid")
+        if v:
+            out.append(f"| {r} | {_fmt(v)} | {verdict(v, floor)} | {_fmt(res.get(f'{section}.{r}.fid_train'))} |")
+    return out + ([f"Sample: {note}."] if note else [])
 
 
 def write_report(res: dict, out: str | Path) -> None:
     out = Path(out)
     (out / "eval").mkdir(parents=True, exist_ok=True)
     (out / "eval.json").write_text(json.dumps(_json_safe(res), indent=1, allow_nan=False))
-    ref = _mean(res, "action.real_test.foot_height")
-    _plot_steps(res, "top1", "recognizer top-1 of the step's action", out / "eval" / "long_term_top1.png")
-    _plot_steps(res, "foot_height", "mean lowest foot-joint height (m)", out / "eval" / "long_term_foot_height.png", ref)
-    _plot_steps(res, "transition_fid", "transition FID (vs real test)", out / "eval" / "long_term_transition_fid.png")
-    _plot_jerk(res, out / "eval" / "transition_jerk.png")
     meta = res.get("meta", {})
-    s = meta.get("settings", {})
-    lines = ["# Evaluation (python -m export.evaluate)", "",
-             "Generated by `export/evaluate.py`; every figure is mean ± half-width of the 95% t-interval over "
-             f"{meta.get('reps_done', {}).get('action_transition', s.get('reps'))} repetitions for the action and "
-             f"transition sections and {meta.get('reps_done', {}).get('long_term', s.get('reps'))} for the long-term one "
-             "(official: 20; fewer here because the CPU is the limit). Test split, real clips only (no mirrored copies).",
-             f"Windows: train {meta.get('windows', {}).get('train')}, test {meta.get('windows', {}).get('test')}; "
-             f"at most {s.get('cap_per_label')} windows per label in each sample; long-term: "
-             f"{s.get('long_sequences')} sequences x {s.get('long_steps')} steps per repetition. "
-             f"Run time {meta.get('seconds', 0) / 60:.1f} min{' (--quick)' if s.get('quick') else ''}.", ""]
-    if "recognizer" in meta:
-        r = meta["recognizer"]
-        lines += [f"Recognizer: {r.get('config', {}).get('layers')}-layer GRU, hidden {r.get('config', {}).get('hidden')}; "
-                  f"val accuracy {r.get('val_acc', float('nan')):.3f}, test accuracy {r.get('test_acc', float('nan')):.3f}, "
-                  f"trained {r.get('train_minutes', float('nan')):.1f} min on CPU ({r.get('epochs_run', '?')} epochs, "
-                  f"best validation epoch kept)." + (f" Trained on the {r['trained_on_corpus']}; accuracies above are "
-                  "on the current build's real val/test segments." if r.get("trained_on_corpus") else ""), ""]
-    if meta.get("test_pairs"):
-        lines += ["Test-split label pairs (previous -> next: windows), the long-term random walks follow them: " +
-                  ", ".join(f"{a} -> {b}: {n}" for a, b, n in meta["test_pairs"]) + ".", ""]
-    lines += ["## Checks", ""]
+    methods = meta.get("methods", [])
+    sec = meta.get("sections", {})
+    b, lab, lt = sec.get("boundaries", {}), sec.get("labels", {}), sec.get("long_term", {})
+    lt_methods = [m for m in methods if res.get(f"long_term.{m}.top1")]
+    ref_h = _m(res, "long_term.real_test.foot_height")
+    _plot_jerk(res, out / "eval" / "transition_jerk.png")
+    for metric, ylabel, ref in (("top1", "recognizer top-1 of the step's action", None),
+                                ("foot_height", "mean lowest foot-joint height (m)", ref_h),
+                                ("skate_ratio", "foot skate / real", 1.0), ("jump_cm", "seam jump into the step (cm)", None)):
+        _plot_steps(res, lt_methods, metric, ylabel, out / "eval" / f"long_term_{metric}.png", ref)
+    dim = meta.get("feature_dim", 30)
+    seen = b.get("seen_v1_share")
+    r = meta.get("recognizer", {})
+    lines = ["# Evaluation (python -m export.evaluate)", "", f"    {meta.get('command', 'python -m export.evaluate')}", "",
+             f"Models: {meta.get('models', {})}. Every figure is mean ± half-width of the 95% t-interval over "
+             f"repetitions: {b.get('reps')} (boundaries), {lab.get('reps')} (label change), {lt.get('reps')} (long-term). "
+             f"Run time {meta.get('seconds', 0) / 60:.1f} min{' (--quick)' if meta.get('settings', {}).get('quick') else ''}.", "",
+             f"Test split by take (export/take_split.py): {b.get('windows')} real windows = {b.get('boundaries')} distinct "
+             f"boundaries; per repetition one crop per boundary, split into disjoint halves of {b.get('half_generated')} "
+             f"(generated from) and {b.get('half_reference')} (reference). FID vs train uses {b.get('train_boundaries')} "
+             "distinct train boundaries."]
+    if seen is not None:
+        lines += ["", f"**{100 * seen:.1f}% of these test boundaries lie in blocks that the first (block) split put in "
+                  "train**: models trained on that split (the current bundle) have seen them, so the bundle's figures "
+                  "here are optimistic."]
+    if r:
+        lines += ["", f"Recognizer: {r.get('config', {}).get('layers')}-layer GRU, hidden {r.get('config', {}).get('hidden')}, "
+                  f"trained on crops of {r.get('config', {}).get('min_crop')}+ frames; accuracy on whole val/test "
+                  f"segments {_n(r.get('val_acc'))}/{_n(r.get('test_acc'))}, on {r.get('short_crop')}-frame clips "
+                  f"{_n(r.get('val_acc_short'))}/{_n(r.get('test_acc_short'))}; {_n(r.get('train_minutes'), 1)} min."]
+    never = meta.get("trained_window_labels", {})
+    if never:
+        lines += ["", f"Labels never the next action of a MACVAE training window ({never.get('source')}): "
+                  f"{', '.join(never.get('never_next', [])) or 'none'}."]
+    lines += ["", "## Checks", ""]
     for c in res.get("checks", {}).values():
         tag = "PASS" if c["pass"] else ("FAIL" if c["pass"] is not None else "N/A")
         lines.append(f"- **{tag}** {c['text']}: value {_n(c['value'])}, threshold {_n(c['threshold'])}")
-    lines += ["", "## Paper claims on our data", ""] + claims(res)
-    lines += ["", "## Action (S_c)", "", "MACVAE variants get the real S_p of test windows; ACTOR generates one action.",
-              "foot_height / penetration: mean over frames of the lowest foot joint's height above z = 0 / depth below it (m).", ""]
-    lines += _table(res, "action", ACTION_ROWS, ACTION_METRICS)
-    if any(k.startswith("action_segments.") for k in res):
-        lines += ["", "### Action on all real single-action segments (supplement)", "",
-                  "The test split holds few windows; here every real test segment (cropped to the recognizer's "
-                  "120 frames) is a sample, and ACTOR generates each one's label and length.", ""]
-        lines += _table(res, "action_segments", ("real_train", "real_test", "actor"), ACTION_METRICS)
-    lines += ["", "## Transition", "", "FID on the transition frames only (vs real train / test transitions); "
-              "jerk (m/s³) of the 22 body joints over every third-difference stencil touching a transition frame: "
-              "peak and area (m/s²).", ""]
-    lines += _table(res, "transition", TRANSITION_ROWS, TRANSITION_METRICS)
-    lines += ["", "![transition jerk](eval/transition_jerk.png)", "", "## Long-term", ""]
-    steps = len(res.get("long_term.macvae.top1") or [])
-    if steps:
-        show = sorted({1, 2, min(5, steps), min(10, steps), steps})
-        for metric in ("top1", "transition_fid", "foot_height", "penetration"):
-            lines += [f"{metric} per step:", "", "| method | " + " | ".join(f"step {k}" for k in show) + " |",
-                      "|---" * (len(show) + 1) + "|"]
-            for r in LONG_ROWS:
-                v = res.get(f"long_term.{r}.{metric}")
-                if v:
-                    lines.append(f"| {r} | " + " | ".join(_fmt(v[k - 1]) for k in show) + " |")
-            lines.append("")
-    lines += ["![long-term top-1](eval/long_term_top1.png)", "", "![foot height](eval/long_term_foot_height.png)", "",
-              "![transition FID per step](eval/long_term_transition_fid.png)", "",
-              "## Ablations", "", "Rows macvae (PrevNet on the last 4 frames, separate latents), macvae_prevnet_all, "
-              "macvae_shared_latent and macvae_zero_canon in the tables above.", ""]
-    rc = meta.get("recognizer", {}).get("config", {})
-    lines += ["## Protocol and where it differs from the paper's", "",
-              f"- Recognizer: GRU {rc.get('layers', '?')} layers x {rc.get('hidden', '?')} hidden (official 4 x 256) on the "
-              "22 body joints relative to the first frame's pelvis, additionally turned so the first frame faces -Y; "
-              "30-d tanh penultimate layer = FID features. Trained on the train split's single-action segments "
-              "(mirrored copies included), best validation epoch kept. On this 2-core CPU one 64 x 80-frame training "
-              "batch took 1.19 s at 4 x 256 and 0.27 s at 2 x 128 (measured under load), so the official size would "
-              "have had about a quarter of the epochs in the same time.",
-              "- Windows: every crop of a boundary is a sample (the corpus has up to 4 crops per label boundary), so "
-              "the test windows hold fewer distinct transitions than windows.",
-              "- Multimodality averages over the labels present (the official code divides by all labels).",
-              "- Long-term label sequences are random walks over the (previous, next) pairs of the test windows, "
-              "with each label's mean test transition/action length; when the pairs alternate between two labels, "
-              "odd and even steps carry different labels, so compare steps of equal parity (the check uses steps 2 "
-              "and 20).",
-              "- Foot height uses the lowest of the ankle and foot (ball) joints, not mesh vertices; the real test "
-              "value is the reference for where the ground is.", ""]
-    if meta.get("notes"):
-        lines += ["## Notes", ""] + [f"- {n}" for n in meta["notes"]] + [""]
+    lines += ["", "## Claims", ""] + claims(res)
+    lines += ["", "## Seams", "", "Seam = last S_p frame -> first generated frame (export/seams.py). jump: mean joint "
+              "displacement (cm); jump_real_matched: real in-clip motion at the same pre-seam speed; jump_max: the fastest "
+              "joint (median, p90 over samples); velocity mismatch: |first generated velocity - last S_p velocity| (m/s) "
+              "with its matched real value; freeze ratio: mean joint speed over the 4 frames after the seam / real at matched "
+              "speed (1 = real, 0 = frozen). real_test: the real continuation of the same S_p.", ""]
+    lines += _rows(res, ["real_test"] + methods, "seam", SEAM_COLS)
+    lines += ["", "## Transition smoothness (FlowMDM Peak Jerk, Area Under Jerk)", "",
+              "Max-joint jerk (L1 over xyz of the third difference, m/s³) of the stencils from 3 frames before the seam "
+              "through a 10-frame transition, averaged over samples: PJ = its maximum, AUJ = sum |curve - real in-clip "
+              f"mean| / fps (m/s²). Real in-clip mean jerk {_n(meta.get('reference', {}).get('jerk_in_clip_mean'), 1)} m/s³ "
+              f"over {meta.get('reference', {}).get('in_clip_stencils')} stencils; stencils across a clip junction "
+              f"({meta.get('reference', {}).get('junction_stencils')}, mean {_n(meta.get('reference', {}).get('jerk_junction_mean'), 1)}) "
+              "are excluded from it and shown as real_junction. real_in_clip: curves at random in-clip positions, the "
+              "same number as a generated sample (the noise floor of PJ/AUJ).", ""]
+    lines += _rows(res, ["real_in_clip", "real_junction", "real_test"] + methods, "transition", ("peak_jerk", "auj"))
+    lines += ["", "![transition jerk](eval/transition_jerk.png)", "", "## Transition FID", "",
+              "Recognizer features of the transition clip (T, extended into S_c to 5 frames); each method continues half A, "
+              "the reference is the disjoint half B. 'within noise': the mean is at or below the floor's upper bound.", ""]
+    lines += _fid_rows(res, methods, "transition", "fid_floor.transition", b.get("half_generated"), dim)
+    lines += ["", "## Action (S_c) with the real next label", ""]
+    lines += _fid_rows(res, methods, "action", "fid_floor.action", b.get("half_generated"), dim)
+    lines += ["", "Top-1 against the real next label (mostly the previous label: see the category counts in "
+              "reports/corpus.md):", ""] + _rows(res, ["real_test"] + methods, "action", ("top1",))
+    cats = [c for c in CATEGORIES if any(f"label_change.{m}.{c}.top1" in res for m in methods)]
+    lines += ["", "## Label change", "", f"Every distinct test boundary's real S_p, a requested label drawn uniformly from the "
+              f"other {len(meta.get('labels', [])) - 1} labels, default lengths; {lab.get('requests_per_rep')} requests per "
+              f"repetition (by category over all repetitions: {lab.get('category_requests')}). Top-1 against the request:", ""]
+    lines += _rows(res, methods, "label_change", ("top1",) + tuple(f"{c}.top1" for c in cats))
+    labels = meta.get("labels", [])
+    rows = ["real_test", "actor"] + methods
+    lines += ["", "Per label (requests of any category; real_test: real test segments; actor: ACTOR's first step):", "",
+              "| label | " + " | ".join(rows) + " |", "|---" * (len(rows) + 1) + "|"]
+    for x in labels:
+        mark = " (never S_c in MACVAE training)" if x in never.get("never_next", []) else ""
+        lines.append(f"| {x}{mark} | " + " | ".join(_fmt(res.get(f"per_label.{m}.{x}.top1"), 2) for m in rows) + " |")
+    lines += ["", "## Long-term (label changes at every step, over all labels)", "",
+              f"{lt.get('sequences')} sequences x {lt.get('steps')} steps per repetition. Real test: lowest foot "
+              f"{_n(ref_h)} m, penetration {_n(_m(res, 'long_term.real_test.penetration'))} m, skate "
+              f"{_n(_m(res, 'long_term.real_test.skate'))} m/s (contact: foot joint within 3 cm of its lowest level in the "
+              "step and slower than 0.5 m/s; skate = its horizontal speed).", ""]
+    steps = len(res.get(f"long_term.{lt_methods[0]}.top1") or []) if lt_methods else 0
+    show = sorted({1, 2, min(5, steps), min(10, steps), steps}) if steps else []
+    for metric in LONG_COLS:
+        lines += [f"{metric} per step:", "", "| method | " + " | ".join(f"step {k}" for k in show) + " |",
+                  "|---" * (len(show) + 1) + "|"]
+        for m in lt_methods:
+            v = res.get(f"long_term.{m}.{metric}") or []
+            lines.append(f"| {m} | " + " | ".join(_fmt(v[k - 1] if k - 1 < len(v) else None) for k in show) + " |")
+        lines.append("")
+    lines += ["Top-1 per category over steps 2..:", ""]
+    lines += _rows(res, lt_methods, "long_term_category", tuple(f"{c}.top1" for c in CATEGORIES))
+    lines += ["", *[f"![{x}](eval/long_term_{x}.png)" for x in ("top1", "foot_height", "skate_ratio", "jump_cm")], "",
+              "## Protocol", "",
+              "- One sample per distinct boundary; test takes never appear in training (split by take).",
+              "- FIDs are against disjoint real halves; every FID stands beside the real-vs-real floor of the same size.",
+              "- ACTOR + interpolation, hold and inertialized get the real S_p; ACTOR's S_c is placed on its last frame "
+              "(yaw and horizontal position), as the paper's protocol gives the baselines the real previous motion.",
+              "- Rows left out: models without a checkpoint or file (e.g. the ablations when only the bundle is evaluated); "
+              "<method>+finish rows exist only when export/finishing exists.", ""]
     (out / "eval.md").write_text("\n".join(lines) + "\n")
 
 
-def checks(res: dict) -> dict:
-    """The issue's three checks, each {pass, value, threshold, text} (absent inputs -> pass None)."""
-    def get(key, i=None):
-        v = res.get(key)
-        if v is None:
-            return None
-        v = v[i] if i is not None else v
-        return None if v is None else v[0]
-
-    out = {}
-    m, a = get("transition.macvae.fid_test"), get("transition.actor_interp.fid_test")
-    out["transition_fid"] = _check(m, None if a is None else a / 3, "<=",
-                                   "MACVAE transition FID_test <= 1/3 of ACTOR + linear interpolation's")
-    m, r = get("action.macvae.top1"), get("action.real_test.top1")
-    out["action_top1"] = _check(m, None if r is None else 0.8 * r, ">=", "MACVAE top-1 >= 0.8 x real test top-1")
-    lt = res.get("long_term.macvae.top1")
-    s2 = get("long_term.macvae.top1", 1) if lt and len(lt) > 1 else None
-    sl = get("long_term.macvae.top1", len(lt) - 1) if lt else None
-    out["long_term_top1"] = _check(sl, None if s2 is None else 0.8 * s2, ">=",
-                                   f"long-term top-1 at step {len(lt) if lt else '?'} >= 0.8 x step 2's")
-    return out
-
-
-def _check(value, threshold, op, text) -> dict:
-    if value is None or threshold is None:
-        return {"pass": None, "value": value, "threshold": threshold, "text": text}
-    ok = value <= threshold if op == "<=" else value >= threshold
-    return {"pass": bool(ok), "value": value, "threshold": threshold, "op": op, "text": text}
+def main(argv: list[str] | None = None) -> None:
+    import sys
+    out = Path((argv if argv is not None else sys.argv[1:] or ["reports"])[0])
+    write_report(json.loads((out / "eval.json").read_text()), out)
 
 
 if __name__ == "__main__":

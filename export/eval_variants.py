@@ -11,7 +11,7 @@ export/evaluate.py's action section (same recognizer, same features, same capped
 - macvae: the real test windows' S_p, prepared by rollout.macvae_step exactly as for the PyTorch model
   (last frames that fit, face-front/zero canonicalization per the model config, left-aligned, zero
   padding, prev_len / trans_len / curr_len / action / style ids of the window), via
-  evaluate._generate_windows; the ONNX file sits behind the models' `generate` interface (OnnxModel).
+  _generate_windows; the ONNX file sits behind the models' `generate` interface (OnnxModel).
 - actor: the test windows' action labels, S_c lengths and styles (evaluate's `actor` row).
 Per repetition r (noise seed seed + r, capped window sample drawn once per repetition and shared by
 all variants): FID vs real test S_c features, FID vs real train S_c features, top-1; then
@@ -39,7 +39,7 @@ import torch
 from . import metrics, optimize
 from .bundle import sha256_file
 from .eval_data import EvalData, load_eval_data
-from .evaluate import Recognize, _capped, _generate_windows
+from .evaluate import Recognize
 from .models import config_from_dict
 from .onnx_export import INPUTS
 from .recognizer import load_recognizer
@@ -89,6 +89,38 @@ class OnnxModel:
         out = self.sess.run(None, feeds)[0]
         self.outputs.append(out)
         return torch.from_numpy(out)
+
+
+def _capped(labels: np.ndarray, cap: int, rng: np.random.Generator) -> np.ndarray:
+    """Random indices, at most `cap` per label (the official test_per_label sampling)."""
+    out, count = [], {}
+    for i in rng.permutation(len(labels)):
+        c = int(labels[i])
+        if count.get(c, 0) < cap:
+            count[c] = count.get(c, 0) + 1
+            out.append(i)
+    return np.sort(np.array(out, np.int64))
+
+
+def _generate_windows(name: str, model, actor, w, idx: np.ndarray, gen: torch.Generator,
+                      batch: int = 256) -> list[tuple]:
+    """'macvae': (S_p, T, S_c) continuing the windows' real S_p; 'actor': (None, None, S_c) single steps."""
+    from .rollout import actor_step, macvae_step
+
+    def style(m, s):
+        return s if getattr(m.config, "use_style", False) else np.zeros_like(s)
+    out = []
+    for s in range(0, len(idx), batch):
+        ii = idx[s:s + batch]
+        if name == "macvae":
+            prev = [w.part(i, "prev") for i in ii]
+            t, c = macvae_step(model, prev, w.action[ii], w.trans_len[ii], w.curr_len[ii], style(model, w.style[ii]), gen)
+            out += list(zip(prev, t, c))
+        elif name == "actor":
+            out += [(None, None, c) for c in actor_step(actor, w.action[ii], w.curr_len[ii], style(actor, w.style[ii]), gen)]
+        else:
+            raise ValueError(f"eval_variants: unknown method {name!r}")
+    return out
 
 
 def bundle_models(bundle: str | Path) -> dict[str, tuple[Path, object]]:

@@ -35,7 +35,7 @@ class RecognizerConfig:
     layers: int = 4
     feature_dim: int = 30
     max_len: int = 120
-    min_crop: int = 20  # training crops are at least this many frames (and at least half the segment)
+    min_crop: int = 5  # training crops: length log-uniform in [min_crop, min(segment, max_len)] frames
     epochs: int = 60
     batch_size: int = 64
     lr: float = 5e-4
@@ -159,12 +159,15 @@ class SegmentSet:
 def _crop_batch(data: SegmentSet, idx: np.ndarray, cfg: RecognizerConfig, rng: np.random.Generator,
                 train: bool) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """Cut each segment to at most max_len frames (random sub-window and length when training,
-    the first max_len frames otherwise) and pad the batch to its longest crop."""
+    the first max_len frames otherwise) and pad the batch to its longest crop. Training crop lengths
+    are log-uniform in [min_crop, min(length, max_len)], so the 5-10-frame transition clips the
+    evaluation scores are as familiar to the recognizer as whole actions (issue #14)."""
     lens = data.lengths[idx]
     if train:
         hi = np.minimum(lens, cfg.max_len)
-        lo = np.minimum(hi, np.maximum(cfg.min_crop, (lens + 1) // 2))
-        crop = rng.integers(lo, hi + 1)
+        lo = np.minimum(hi, cfg.min_crop)
+        crop = np.floor(np.exp(rng.uniform(np.log(lo), np.log(hi + 1)))).astype(np.int64)
+        crop = np.clip(crop, lo, hi)
         start = rng.integers(0, lens - crop + 1)
     else:
         crop = np.minimum(lens, cfg.max_len)
@@ -176,17 +179,30 @@ def _crop_batch(data: SegmentSet, idx: np.ndarray, cfg: RecognizerConfig, rng: n
     return torch.from_numpy(out), torch.from_numpy(crop.astype(np.int64)), torch.from_numpy(data.labels[idx].astype(np.int64))
 
 
-def evaluate_accuracy(model: ActionRecognizer, data: SegmentSet) -> float:
+SHORT_CROP = 8  # frames: the length of a typical transition clip, for the short-clip accuracy
+
+
+def evaluate_accuracy(model: ActionRecognizer, data: SegmentSet, crop: int | None = None) -> float:
+    """Top-1 on each segment's first max_len frames, or (crop=n) on its n central frames."""
     cfg = model.config
     idx = np.arange(len(data.lengths))
-    j, ln, lab = _crop_batch(data, idx, cfg, np.random.default_rng(0), train=False)
+    if crop is None:
+        j, ln, lab = _crop_batch(data, idx, cfg, np.random.default_rng(0), train=False)
+    else:
+        ln = np.minimum(data.lengths, crop)
+        start = (data.lengths - ln) // 2
+        j = np.zeros((len(idx), int(ln.max(initial=1))) + data.joints.shape[2:], np.float32)
+        for k, (s, n) in enumerate(zip(start, ln)):
+            j[k, :n] = data.joints[k, s:s + n]
+        lab = torch.from_numpy(data.labels.astype(np.int64))
     logits, _ = model.predict(j, ln)
     return float(np.mean(logits.argmax(1) == lab.numpy())) if len(idx) else float("nan")
 
 
 def train_recognizer(cfg: RecognizerConfig, train: SegmentSet, val: SegmentSet, log=print,
                      ) -> tuple[ActionRecognizer, list[dict]]:
-    """AdamW + cross-entropy on random crops; keeps the weights of the best validation accuracy.
+    """AdamW + cross-entropy on random crops; keeps the weights of the best validation accuracy (mean
+    of whole-segment and SHORT_CROP-frame accuracy).
     Stops after cfg.epochs or cfg.max_minutes, whichever comes first."""
     if len(train.lengths) == 0 or len(val.lengths) == 0:
         raise ValueError(f"recognizer.train_recognizer: empty split (train {len(train.lengths)}, val {len(val.lengths)})")
@@ -219,13 +235,14 @@ def train_recognizer(cfg: RecognizerConfig, train: SegmentSet, val: SegmentSet, 
             tot += float(loss.detach()) * len(chunk)
             right += int((logits.argmax(1) == lab).sum())
             n += len(chunk)
-        val_acc = evaluate_accuracy(model, val)
+        val_acc, val_short = evaluate_accuracy(model, val), evaluate_accuracy(model, val, SHORT_CROP)
         rec = {"epoch": epoch, "loss": tot / n, "train_acc": right / n, "val_acc": val_acc,
-               "minutes": (time.time() - t0) / 60}
+               "val_acc_short": val_short, "minutes": (time.time() - t0) / 60}
         history.append(rec)
         log(json.dumps(rec))
-        if val_acc > best[0]:
-            best = (val_acc, {k: v.clone() for k, v in model.state_dict().items()})
+        score = (val_acc + val_short) / 2  # kept: the best mean of whole-segment and short-clip accuracy
+        if score > best[0]:
+            best = (score, {k: v.clone() for k, v in model.state_dict().items()})
         if rec["minutes"] >= cfg.max_minutes:
             log(f"recognizer: time budget {cfg.max_minutes} min reached after epoch {epoch}")
             break
@@ -245,6 +262,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--epochs", type=int, default=60)
     ap.add_argument("--max-minutes", type=float, default=10.0)
     ap.add_argument("--no-mirrored", action="store_true", help="train on real clips only")
+    ap.add_argument("--min-crop", type=int, default=RecognizerConfig.min_crop,
+                    help="shortest training crop in frames (the evaluation scores clips of 5+ frames)")
     ap.add_argument("--threads", type=int, default=1)
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
@@ -265,18 +284,21 @@ def main(argv: list[str] | None = None) -> None:
     log(f"recognizer: segments train {len(train.lengths)} val {len(val.lengths)} test {len(test.lengths)}; "
         f"labels {data.labels}; prepared in {time.time() - t0:.1f}s")
     cfg = RecognizerConfig(labels=list(data.labels), layers=args.layers, hidden=args.hidden, epochs=args.epochs,
-                           max_minutes=args.max_minutes, trained_on=str(data.source))
+                           max_minutes=args.max_minutes, min_crop=args.min_crop, trained_on=str(data.source))
     t1 = time.time()
     model, history = train_recognizer(cfg, train, val, log)
     minutes = (time.time() - t1) / 60
     val_acc, test_acc = evaluate_accuracy(model, val), evaluate_accuracy(model, test)
+    short = {"val": evaluate_accuracy(model, val, SHORT_CROP), "test": evaluate_accuracy(model, test, SHORT_CROP)}
     save_recognizer(out / "recognizer.pt", model, history)
-    summary = {"val_acc": val_acc, "test_acc": test_acc, "train_minutes": minutes, "epochs_run": len(history),
-               "best_epoch": int(np.argmax([h["val_acc"] for h in history])),
+    summary = {"val_acc": val_acc, "test_acc": test_acc, "short_crop": SHORT_CROP, "val_acc_short": short["val"],
+               "test_acc_short": short["test"], "train_minutes": minutes, "epochs_run": len(history),
+               "best_epoch": int(np.argmax([h["val_acc"] + h["val_acc_short"] for h in history])),
                "segments": {"train": len(train.lengths), "val": len(val.lengths), "test": len(test.lengths)},
                "config": dataclasses.asdict(cfg), "threads": args.threads}
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
-    log(f"recognizer: val acc {val_acc:.4f} test acc {test_acc:.4f} training {minutes:.1f} min -> {out / 'recognizer.pt'}")
+    log(f"recognizer: val acc {val_acc:.4f} test acc {test_acc:.4f} ({SHORT_CROP}-frame clips: val {short['val']:.4f} "
+        f"test {short['test']:.4f}) training {minutes:.1f} min -> {out / 'recognizer.pt'}")
 
 
 if __name__ == "__main__":

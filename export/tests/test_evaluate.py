@@ -8,7 +8,9 @@ import torch
 from export import frame as frame_mod
 from export import rotations as rot
 from export.eval_data import EvalData, Windows
-from export.eval_long_term import label_walks
+from export.eval_boundaries import Context, out_of_time
+from export.eval_labels import requested_labels
+from export.eval_long_term import change_every_step
 from export.evaluate import QUICK, run
 from export.eval_report import write_report
 from export.models import Actor, ActorConfig, MACVAE, MACVAEConfig
@@ -48,7 +50,7 @@ def _motion(label: int, n: int, g: np.random.Generator, heading: float) -> np.nd
 
 
 def _windows(n: int, g: np.random.Generator) -> Windows:
-    lp, lt, lc = 30, 6, 40
+    lp, lt, lc = 30, 10, 40
     frames = np.zeros((n, 120, 315), np.float32)
     pa, a = g.integers(0, 3, n), g.integers(0, 3, n)
     for i in range(n):
@@ -58,7 +60,24 @@ def _windows(n: int, g: np.random.Generator) -> Windows:
         cur[:, 312:314] += prev[-1, 312:314] - cur[0, 312:314]
         frames[i, :lp + lt + lc] = np.concatenate([prev, cur])
     full = lambda v: np.full(n, v, np.int64)
-    return Windows(frames, full(lp), full(lt), full(lc), pa, a, full(0))
+    boundary = np.arange(n) // 2  # two crops of every boundary
+    return Windows(frames, full(lp), full(lt), full(lc), pa, a, full(0), boundary=boundary)
+
+
+def _freeze(frames, step_starts, trans_lens, rest_joints, parents, options):
+    """A post-process that freezes everything generated at the last frame before it (a constructed failure)."""
+    out = frames.copy()
+    out[step_starts[1]:] = frames[step_starts[1] - 1]
+    options.setdefault("calls", []).append(len(step_starts))
+    return out
+
+
+CALLS: list = []
+
+
+def _freeze_counting(frames, step_starts, trans_lens, rest_joints, parents, options):
+    CALLS.append(len(step_starts))
+    return _freeze(frames, step_starts, trans_lens, rest_joints, parents, {})
 
 
 @pytest.fixture(scope="module")
@@ -68,13 +87,14 @@ def setup():
     wins = {"train": _windows(30, g), "val": _windows(12, g), "test": _windows(24, g)}
     segs = {(k, False): [w.part(i, "curr") for i in range(len(w))] for k, w in wins.items()}
     seg_labels = {(k, False): w.action for k, w in wins.items()}
-    data = EvalData(LABELS, _rest(), list(PARENTS), wins, segs, seg_labels)
+    seqs = {"test": [(wins["test"].part(i, "all"), [35]) for i in range(0, 24, 2)]}  # two motions met at 35
+    data = EvalData(LABELS, _rest(), list(PARENTS), wins, segs, seg_labels, sequences=seqs)
     rec = ActionRecognizer(RecognizerConfig(labels=LABELS, hidden=16, layers=1)).eval()
     mcfg = dict(labels=tuple(LABELS), d_model=16, n_heads=2, enc_layers=1, dec_layers=1, ff=32)
     models = {"actor": Actor(ActorConfig(labels=tuple(LABELS), d_model=16, n_heads=2, enc_layers=1, dec_layers=1, ff=32)).eval(),
               "macvae": MACVAE(MACVAEConfig(**mcfg)).eval(),
               "macvae_zero_canon": MACVAE(MACVAEConfig(**mcfg, canon="zero")).eval()}
-    res = run(data, rec, models, QUICK, log=lambda m: None)
+    res = run(data, rec, models, QUICK, log=lambda m: None, post={"macvae+finish": _freeze_counting})
     return data, res
 
 
@@ -82,73 +102,72 @@ def _is_triple(t) -> bool:
     return isinstance(t, list) and len(t) == 3 and t[1] - 1e-9 <= t[0] <= t[2] + 1e-9
 
 
+METHODS = ("macvae", "macvae+finish", "macvae_zero_canon", "actor_interp", "hold", "inertialized")
+
+
 def test_every_metric_is_a_triple_with_the_expected_keys(setup):
     _, res = setup
-    for method in ("real_train", "real_test", "macvae", "actor", "macvae_zero_canon"):
-        for m in ("fid_train", "fid_test", "top1", "top5", "diversity", "multimodality"):
-            assert _is_triple(res[f"action.{method}.{m}"]), (method, m)
-    for method in ("real_test", "macvae", "actor_interp", "actor_interp_aligned", "macvae_zero_canon"):
-        for m in ("fid_train", "fid_test", "peak_jerk", "jerk_area"):
-            assert _is_triple(res[f"transition.{method}.{m}"]), (method, m)
-    for method in ("macvae", "macvae_zero_canon", "actor_interp", "actor_interp_aligned"):
-        for m in ("top1", "foot_height", "penetration", "transition_fid"):
-            steps = res[f"long_term.{method}.{m}"]
-            assert len(steps) == QUICK.long_steps
-            for k, t in enumerate(steps):
-                if m == "transition_fid" and k == 0:
-                    assert t is None  # step 1 (ACTOR) has no transition
-                else:
-                    assert _is_triple(t), (method, m, k)
-    assert "macvae_prevnet_all" not in res["meta"]["methods"]  # absent checkpoints are left out
-    for method in ("real_train", "real_test", "actor"):
-        for m in ("fid_test", "top1", "diversity"):
-            assert _is_triple(res[f"action_segments.{method}.{m}"]), (method, m)
+    assert res["meta"]["methods"] == list(METHODS)  # absent checkpoints (prevnet_all, shared_latent) left out
+    for m in METHODS + ("real_test",):
+        for k in ("jump_cm", "velocity_mismatch", "freeze_ratio"):
+            assert _is_triple(res[f"seam.{m}.{k}"]), (m, k)
+        assert _is_triple(res[f"transition.{m}.peak_jerk"]) and _is_triple(res[f"transition.{m}.auj"]), m
+    for m in METHODS:
+        assert _is_triple(res[f"transition.{m}.fid"]) and _is_triple(res[f"action.{m}.fid"]), m
+        assert _is_triple(res[f"label_change.{m}.top1"]), m
+        assert any(k.startswith(f"per_label.{m}.") for k in res), m
+    assert _is_triple(res["transition.real_in_clip.peak_jerk"]) and _is_triple(res["transition.real_in_clip.auj"])
+    assert _is_triple(res["fid_floor.transition"]) and _is_triple(res["fid_floor.action"])
+    for m in ("macvae", "macvae+finish", "macvae_zero_canon", "actor_interp", "inertialized"):
+        for k in ("foot_height", "penetration", "top1"):
+            steps = res[f"long_term.{m}.{k}"]
+            assert len(steps) == QUICK.long_steps and all(_is_triple(t) for t in steps), (m, k)
+        # untrained models rarely plant a foot: a step without contacts has no skate (None)
+        assert len(res[f"long_term.{m}.skate"]) == QUICK.long_steps
+        assert res[f"long_term.{m}.jump_cm"][0] is None  # step 1 (ACTOR) has no seam
+    assert "long_term.hold.top1" not in res
 
 
-def test_harness_separates_real_from_untrained_generators(setup):
+def test_constructed_failures_read_as_failures(setup):
     _, res = setup
-    real = res["action.real_test.fid_test"][0]
-    assert real < res["action.actor.fid_test"][0]
-    assert real < res["action.macvae.fid_test"][0]
-    # real transitions are smooth; linear interpolation between unrelated untrained ACTOR poses is not
-    assert res["transition.real_test.peak_jerk"][0] < res["transition.actor_interp.peak_jerk"][0]
-    # the synthetic real data stands at pelvis height 0.9 with legs ~0.8 m: feet near the ground
-    assert 0.0 < res["action.real_test.foot_height"][0] < 0.3
+    # hold: no jump, then nothing moves; the frozen post-process likewise
+    for m in ("hold", "macvae+finish"):
+        assert res[f"seam.{m}.jump_cm"][0] == 0.0 and res[f"seam.{m}.freeze_ratio"][0] == 0.0, m
+    # the real continuation of the same S_p (in-clip at the seam) matches its matched-speed reference
+    assert 0.5 < res["seam.real_test.jump_ratio"][0] < 2.0
+    assert res["seam.macvae.jump_cm"][0] > 2 * res["seam.real_test.jump_cm"][0]  # an untrained MACVAE pops
+    # the post-process ran on the triples (2 steps) and on the long-term motions (one step start per step)
+    assert 2 in CALLS and QUICK.long_steps in CALLS
 
 
 def test_checks_and_report_files(setup, tmp_path):
     _, res = setup
-    assert set(res["checks"]) == {"transition_fid", "action_top1", "long_term_top1"}
-    for c in res["checks"].values():
-        assert c["pass"] in (True, False)
+    assert set(res["checks"]) == {"seam_jump", "freeze", "label_change", "feet_step_last"}
     write_report(res, tmp_path)
     md = (tmp_path / "eval.md").read_text()
-    assert md.count("PASS") + md.count("FAIL") >= 3
-    assert "does NOT hold" in md or "holds" in md
+    assert "floor" in md and ("holds" in md or "does NOT hold" in md or "within noise" in md)
     loaded = json.loads((tmp_path / "eval.json").read_text())
-    assert loaded["action.macvae.top1"] == pytest.approx(res["action.macvae.top1"])
-    for png in ("long_term_top1", "long_term_foot_height", "transition_jerk"):
+    assert loaded["seam.macvae.jump_cm"] == pytest.approx(res["seam.macvae.jump_cm"])
+    for png in ("long_term_top1", "long_term_foot_height", "long_term_skate_ratio", "transition_jerk"):
         assert (tmp_path / "eval" / f"{png}.png").stat().st_size > 5000
 
 
-def test_label_walks_follow_seen_pairs():
-    pairs = np.array([[0, 1], [1, 2], [2, 0], [1, 0]])
-    w = label_walks(pairs, 50, 20, np.random.default_rng(0))
-    seen = {tuple(p) for p in pairs.tolist()}
-    assert w.shape == (50, 20)
-    assert all((int(a), int(b)) in seen for row in w for a, b in zip(row[:-1], row[1:]))
-    with pytest.raises(ValueError, match="no label pairs"):
-        label_walks(np.zeros((0, 2)), 2, 3, np.random.default_rng(0))
+def test_requested_labels_and_long_term_sequences_always_change_label():
+    rng = np.random.default_rng(0)
+    prev = rng.integers(0, 5, 2000)
+    req = requested_labels(prev, 5, rng)
+    assert (req != prev).all() and set(req.tolist()) == set(range(5))
+    seq = change_every_step(100, 20, 4, rng)
+    assert (seq[:, 1:] != seq[:, :-1]).all() and set(seq.ravel().tolist()) == set(range(4))
 
 
 def test_time_budget_keeps_at_least_two_repetitions():
     import time
-    from dataclasses import replace
-
-    from export.evaluate import _out_of_time
-    s = replace(QUICK, budget_minutes=0.001)  # 0.06 s
+    ctx = Context(None, None, None, None, 20.0, None, None, 5, budget_s=0.06, started=time.time() - 1.0)
     start = time.time() - 1.0
-    assert not _out_of_time(s, 0, start, 0.5)  # never before 2 repetitions
-    assert _out_of_time(s, 1, start, 0.5)
-    assert not _out_of_time(replace(QUICK, budget_minutes=0.0), 5, start, 0.5)  # no budget: never stop
-    assert not _out_of_time(replace(QUICK, budget_minutes=60.0), 1, start, 0.5)
+    assert not out_of_time(ctx, 0, start, 0.5)  # never before 2 repetitions
+    assert out_of_time(ctx, 1, start, 0.5)
+    ctx.budget_s = 0.0
+    assert not out_of_time(ctx, 5, start, 0.5)  # no budget: never stop
+    ctx.budget_s, ctx.started = 3600.0, time.time()
+    assert not out_of_time(ctx, 1, time.time() - 1.0, 0.5)

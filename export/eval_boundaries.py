@@ -1,0 +1,142 @@
+"""The boundary section of the evaluation (issue #14): every method continues the REAL S_p of each
+distinct test boundary with the boundary's real next label and lengths; seams, smoothness, transition
+and action FID against the other half of the real boundaries, and action top-1.
+
+Per repetition: one random crop per distinct test boundary; the boundaries split into disjoint halves
+A and B (fid_protocol.halves). Generated motion continues A; its FIDs are against real B; the floors are
+real A vs real B. Keys (values are per repetition, collected into triples):
+- seam.<m>.{jump_cm, jump_max_cm_median, jump_max_cm_p90, velocity_mismatch, speed_after, freeze_ratio,
+  jump_real_matched, jump_ratio, velocity_mismatch_real_matched, speed_after_real_matched}, m also real_test;
+- transition.<m>.{peak_jerk, auj, fid, fid_train} and transition.{real_test, real_in_clip,
+  real_junction}.{peak_jerk, auj};
+- action.<m>.{fid, fid_train, top1}, action.real_test.top1;
+- fid_floor.transition, fid_floor.action.
+The transition clip scored by the recognizer is T, extended into S_c to at least MIN_CLIP frames (the
+recognizer is trained on crops of 5+ frames).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from . import metrics, seams, smoothness
+from .eval_collect import Collector
+from .eval_methods import Generators, generate
+from .fid_protocol import halves
+
+MIN_CLIP = 5
+
+
+@dataclass
+class Context:
+    """What every section needs."""
+    data: object  # EvalData
+    rec: object  # evaluate.Recognize
+    gens: Generators
+    ref: object  # eval_reference.RealReference
+    fps: float
+    rng: np.random.Generator
+    gen: torch.Generator
+    reps: int
+    log: object = print
+    budget_s: float = 0.0  # > 0: stop repeating (after 2) when a further repetition would pass it
+    started: float = 0.0
+
+
+def transition_clip(p: np.ndarray, t: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """T, extended with S_c's first frames to at least MIN_CLIP frames."""
+    return np.concatenate([t, c[:max(0, MIN_CLIP - len(t))]])
+
+
+def out_of_time(ctx: Context, r: int, t_section: float, share: float) -> bool:
+    """After >= 2 repetitions: would one more end after started + share * budget?"""
+    if ctx.budget_s <= 0 or r + 1 < 2:
+        return False
+    per = (time.time() - t_section) / (r + 1)
+    return time.time() + per > ctx.started + share * ctx.budget_s
+
+
+def _motion_stats(ctx: Context, triples) -> tuple[dict, np.ndarray]:
+    """Seam table and jerk curves (N, WINDOW) of [S_p, T, S_c] triples."""
+    full = [np.concatenate(x) for x in triples]
+    j, ln = ctx.data.joints(full)
+    seam_at = [len(p) for p, _, _ in triples]
+    table = seams.seam_table([j[i, :ln[i]] for i in range(len(full))], seam_at, ctx.fps)
+    curves = np.stack([smoothness.seam_curve(j[i, :ln[i]], s, ctx.fps) for i, s in enumerate(seam_at)])
+    return table, curves
+
+
+def _add_motion(col: Collector, ctx: Context, name: str, table: dict, curves: np.ndarray) -> None:
+    for k, v in seams.summarize(table, ctx.ref.seam).items():
+        col.add(f"seam.{name}.{k}", v)
+    pj, auj = smoothness.peak_and_auj(curves, ctx.ref.jerk_mean, ctx.fps)
+    col.add(f"transition.{name}.peak_jerk", pj)
+    col.add(f"transition.{name}.auj", auj)
+
+
+def boundary_section(ctx: Context, methods: list[str], col: Collector, share: float) -> dict:
+    """Fill `col` (module docstring); returns meta (sample sizes, mean jerk curves of repetition 1)."""
+    w, tw = ctx.data.windows["test"], ctx.data.windows["train"]
+    t0 = time.time()
+    triples = [(w.part(i, "prev"), w.part(i, "trans"), w.part(i, "curr")) for i in range(len(w))]
+    lg_c, ft_c = ctx.rec([c for _, _, c in triples])
+    _, ft_t = ctx.rec([transition_clip(*x) for x in triples])
+    tr_idx = tw.one_per_boundary(np.random.default_rng(0))
+    _, ft_train_c = ctx.rec([tw.part(i, "curr") for i in tr_idx])
+    _, ft_train_t = ctx.rec([transition_clip(tw.part(i, "prev"), tw.part(i, "trans"), tw.part(i, "curr"))
+                             for i in tr_idx])
+    ctx.log(f"evaluate: boundary section: real features of {len(w)} test / {len(tr_idx)} train windows "
+            f"in {time.time() - t0:.0f}s")
+    meta: dict = {"curves": {}}
+    t_sec = time.time()
+    for r in range(ctx.reps):
+        tr = time.time()
+        idx = w.one_per_boundary(ctx.rng)
+        ha, hb = halves(len(idx), ctx.rng)
+        a, b = idx[ha], idx[hb]
+        col.add("fid_floor.transition", metrics.fid(ft_t[a], ft_t[b]))
+        col.add("fid_floor.action", metrics.fid(ft_c[a], ft_c[b]))
+        col.add("fid_floor_train.transition", metrics.fid(ft_t[a], ft_train_t))
+        col.add("fid_floor_train.action", metrics.fid(ft_c[a], ft_train_c))
+        col.add("action.real_test.top1", metrics.topk_accuracy(lg_c[a], w.action[a], 1))
+        table, curves = _motion_stats(ctx, [triples[i] for i in a])
+        _add_motion(col, ctx, "real_test", table, curves)
+        ref_curves = {"real_in_clip": ctx.ref.in_clip_curves(len(a), ctx.rng)}
+        jc = ctx.ref.junction_curves()
+        if len(jc):
+            ref_curves["real_junction"] = jc[ctx.rng.choice(len(jc), size=len(jc))]  # bootstrap over repetitions
+        for name, c in ref_curves.items():
+            pj, auj = smoothness.peak_and_auj(c, ctx.ref.jerk_mean, ctx.fps)
+            col.add(f"transition.{name}.peak_jerk", pj)
+            col.add(f"transition.{name}.auj", auj)
+        if r == 0:
+            meta["curves"]["real_test"] = np.nanmean(curves, 0).tolist()
+            meta["curves"].update({k: np.nanmean(v, 0).tolist() for k, v in ref_curves.items()})
+        for m in methods:
+            out = generate(m, ctx.gens, [triples[i][0] for i in a], w.action[a], w.trans_len[a], w.curr_len[a],
+                           w.style[a], ctx.gen)
+            table, curves = _motion_stats(ctx, out)
+            _add_motion(col, ctx, m, table, curves)
+            lg, ft = ctx.rec([c for _, _, c in out])
+            _, ftt = ctx.rec([transition_clip(*x) for x in out])
+            col.add(f"action.{m}.fid", metrics.fid(ft, ft_c[b]))
+            col.add(f"action.{m}.fid_train", metrics.fid(ft, ft_train_c))
+            col.add(f"action.{m}.top1", metrics.topk_accuracy(lg, w.action[a], 1))
+            col.add(f"transition.{m}.fid", metrics.fid(ftt, ft_t[b]))
+            col.add(f"transition.{m}.fid_train", metrics.fid(ftt, ft_train_t))
+            if r == 0:
+                meta["curves"][m] = np.nanmean(curves, 0).tolist()
+        ctx.log(f"evaluate: boundary repetition {r + 1}/{ctx.reps} ({len(a)} generated, {len(b)} reference "
+                f"boundaries, {len(methods)} methods) in {time.time() - tr:.0f}s")
+        if out_of_time(ctx, r, t_sec, share):
+            ctx.log(f"evaluate: time budget: boundary section stops after {r + 1} repetitions")
+            break
+    seen = np.zeros(0, bool) if len(w) == 0 else np.array([w.seen_v1[w.boundary == k].any() for k in np.unique(w.boundary)])
+    meta.update(reps=r + 1, boundaries=int(len(np.unique(w.boundary))), windows=len(w), half_generated=int(len(a)),
+                half_reference=int(len(b)), train_boundaries=int(len(tr_idx)),
+                seen_v1_share=float(seen.mean()) if len(seen) else None)
+    return meta

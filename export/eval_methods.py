@@ -1,0 +1,132 @@
+"""The methods the evaluation compares, each as one function from real previous motions to
+[S_p, T, S_c] triples (issue #14), and the hook that post-processes a method's motion before metrics.
+
+Every method gets the REAL S_p of a test boundary (the paper's protocol) and a requested label with
+its transition / action lengths:
+- `macvae` and its ablations (`macvae_zero_canon`, `macvae_prevnet_all`, `macvae_shared_latent`):
+  rollout.macvae_step on S_p.
+- `actor_interp`: ACTOR generates S_c; it is placed on S_p's last frame (baselines.align_to: yaw and
+  horizontal position) and the transition is the slerp / lerp between S_p's last frame and S_c's first.
+- `hold`: the transition repeats S_p's last frame; then the placed ACTOR S_c.
+- `inertialized`: the placed ACTOR motion (one frame longer), inertialized from S_p
+  (export/inertialize.py): the S_p -> S_c offset decays, critically damped, over the transition.
+- `<method>+finish`: the method's motion passed through a post-process (below) before any metric.
+
+Post-processing hook: `post` maps a method name to a callable
+    finish(frames (N, 315), step_starts list[int], trans_lens list[int], rest_joints (52, 3),
+           parents list[int], options dict) -> frames (N, 315)
+(the signature of export/finishing's finish_motion). For a triple the whole [S_p, T, S_c] is passed
+with step_starts [0, l_p] and trans_lens [0, l_t] (step 1 = S_p, step 2 = T then S_c); the returned
+frames are cut back at the same lengths.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+import torch
+
+from . import baselines
+from . import inertialize as inert
+from .rollout import actor_step, macvae_step
+
+MACVAE_METHODS = ("macvae", "macvae_zero_canon", "macvae_prevnet_all", "macvae_shared_latent")
+ACTOR_METHODS = ("actor_interp", "hold", "inertialized")
+FINISH = "+finish"
+
+Triple = tuple[np.ndarray, np.ndarray, np.ndarray]
+PostFn = Callable[..., np.ndarray]
+
+
+@dataclass
+class Generators:
+    """What the methods need: the models (name -> model with .config and .generate), the body for
+    post-processing, and the post hooks."""
+    models: dict
+    rest_joints: np.ndarray
+    parents: list[int]
+    post: dict[str, PostFn] = field(default_factory=dict)
+    post_options: dict = field(default_factory=dict)
+
+    def methods(self) -> list[str]:
+        """Every method these models can run, in report order (post-processed ones after their base)."""
+        out = [m for m in MACVAE_METHODS if m in self.models]
+        if "actor" in self.models:
+            out += list(ACTOR_METHODS)
+        with_post = []
+        for m in out:
+            with_post.append(m)
+            if m + FINISH in self.post:
+                with_post.append(m + FINISH)
+        return with_post
+
+
+def _style(model, style: np.ndarray) -> np.ndarray:
+    """Style ids for a model: the corpus ids if it is style-conditioned, else 0."""
+    return style if getattr(model.config, "use_style", False) else np.zeros_like(style)
+
+
+def _placed_actor(actor, prev: list[np.ndarray], action, length, style, gen) -> list[np.ndarray]:
+    motions = actor_step(actor, action, length, _style(actor, style), gen)
+    return [baselines.align_to(p[-1], m) for p, m in zip(prev, motions)]
+
+
+def generate(name: str, gens: Generators, prev: list[np.ndarray], action: np.ndarray, trans_len: np.ndarray,
+             curr_len: np.ndarray, style: np.ndarray, gen: torch.Generator, batch: int = 256) -> list[Triple]:
+    """[S_p, T, S_c] for B previous motions and requested labels/lengths (module docstring)."""
+    base = name[:-len(FINISH)] if name.endswith(FINISH) else name
+    if name != base and name not in gens.post:
+        raise ValueError(f"eval_methods.generate: no post-process registered for {name!r}")
+    out: list[Triple] = []
+    for s in range(0, len(prev), batch):
+        sl = slice(s, s + batch)
+        out += _generate_base(base, gens, prev[sl], action[sl], trans_len[sl], curr_len[sl], style[sl], gen)
+    if name != base:
+        out = [finish_triple(gens.post[name], t, gens) for t in out]
+    return out
+
+
+def _generate_base(name, gens, prev, action, trans_len, curr_len, style, gen) -> list[Triple]:
+    if name in MACVAE_METHODS:
+        if name not in gens.models:
+            raise ValueError(f"eval_methods.generate: no {name} model")
+        m = gens.models[name]
+        t, c = macvae_step(m, prev, action, trans_len, curr_len, _style(m, style), gen)
+        return list(zip(prev, t, c))
+    if name not in ACTOR_METHODS:
+        raise ValueError(f"eval_methods.generate: unknown method {name!r} (known: {MACVAE_METHODS + ACTOR_METHODS})")
+    actor = gens.models.get("actor")
+    if actor is None:
+        raise ValueError(f"eval_methods.generate: {name} needs the actor model")
+    if name == "inertialized":
+        placed = _placed_actor(actor, prev, action, trans_len + curr_len + 1, style, gen)
+        out = []
+        for p, m, lt in zip(prev, placed, trans_len.tolist()):
+            blended = inert.inertialize(p, m, int(lt))  # (lt + lc, 315)
+            out.append((p, blended[:lt], blended[lt:]))
+        return out
+    placed = _placed_actor(actor, prev, action, curr_len, style, gen)
+    if name == "hold":
+        return [(p, inert.hold(p, int(lt)), c) for p, c, lt in zip(prev, placed, trans_len.tolist())]
+    return [(p, baselines.interpolate(p[-1], c[0], int(lt)), c) for p, c, lt in zip(prev, placed, trans_len.tolist())]
+
+
+def finish_triple(fn: PostFn, triple: Triple, gens: Generators) -> Triple:
+    """Run a post-process over [S_p, T, S_c] and cut its output back at the same lengths."""
+    p, t, c = triple
+    frames = np.concatenate([p, t, c]).astype(np.float32)
+    out = np.asarray(fn(frames, [0, len(p)], [0, len(t)], gens.rest_joints, gens.parents, dict(gens.post_options)))
+    if out.shape != frames.shape:
+        raise ValueError(f"eval_methods.finish_triple: post-process returned shape {out.shape}, expected {frames.shape}")
+    return out[:len(p)], out[len(p):len(p) + len(t)], out[len(p) + len(t):]
+
+
+def find_finishing() -> PostFn | None:
+    """export.finishing.finish_motion if that package exists (the finishing pass), else None."""
+    try:
+        from .finishing import finish_motion  # type: ignore[attr-defined]
+    except ImportError:
+        return None
+    return finish_motion
