@@ -172,7 +172,7 @@ def main(argv: list[str] | None = None) -> None:
     res = run(data, recognizer, models, settings, post=post, lengths=lengths, pairs_seen=pairs_seen)
     res["meta"].update(models=used, recognizer_file=str(rec_path), finishing=finish is not None,
                        command=("python -m export evaluate " + " ".join(argv)) if argv is not None
-                       else "python -m export.evaluation.evaluate " + " ".join(sys.argv[1:]))
+                       else "python -m export evaluate " + " ".join(sys.argv[1:]))
     summary = rec_path.parent / "summary.json"
     if summary.is_file():
         res["meta"]["recognizer"] = json.loads(summary.read_text())
@@ -180,7 +180,3 @@ def main(argv: list[str] | None = None) -> None:
     for c in res["checks"].values():
         print(("PASS" if c["pass"] else "FAIL" if c["pass"] is not None else "N/A "), c["text"], c["value"], c["threshold"])
     print(f"evaluate: wrote {args.out}/eval.json and eval.md in {res['meta']['seconds'] / 60:.1f} min")
-
-
-if __name__ == "__main__":
-    main()

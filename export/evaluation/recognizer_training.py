@@ -163,7 +163,3 @@ def main(argv: list[str] | None = None) -> None:
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     log(f"recognizer: val acc {val_acc:.4f} test acc {test_acc:.4f} ({SHORT_CROP}-frame clips: val {short['val']:.4f} "
         f"test {short['test']:.4f}) training {minutes:.1f} min -> {out / 'recognizer.pt'}")
-
-
-if __name__ == "__main__":
-    main()

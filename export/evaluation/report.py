@@ -1,4 +1,4 @@
-"""reports/eval.json, reports/eval.md and reports/eval/*.png from the results of evaluate.py.
+"""reports/eval.json, reports/eval.md and reports/eval/*.png from the results of export/evaluation/evaluate.py.
 
 The markdown states each paper claim as measured here: "holds", "does NOT hold" or "within noise",
 with its figures, and every FID beside the real-vs-real floor of the same sample size.
@@ -7,6 +7,7 @@ with its figures, and every FID beside the real-vs-real floor of the same sample
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 from pathlib import Path
@@ -304,10 +305,9 @@ def write_report(res: dict, out: str | Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    import sys
-    out = Path((argv if argv is not None else sys.argv[1:] or ["reports"])[0])
+    """Rewrite eval.md and the plots from an existing eval.json: python -m export eval-report [reports]."""
+    ap = argparse.ArgumentParser(prog="python -m export eval-report",
+                                 description="Rewrite <reports>/eval.md and <reports>/eval/*.png from <reports>/eval.json.")
+    ap.add_argument("reports", nargs="?", default="reports", help="the folder holding eval.json (default: reports)")
+    out = Path(ap.parse_args(argv).reports)
     write_report(json.loads((out / "eval.json").read_text()), out)
-
-
-if __name__ == "__main__":
-    main()
