@@ -83,6 +83,8 @@ def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print,
     ctx = Context(data, Recognize(recognizer, data), gens, ref, fps, np.random.default_rng(settings.seed),
                   torch.Generator().manual_seed(settings.seed), settings.reps, log,
                   settings.budget_minutes * 60, t0)
+    tw = trained_window_labels(data, pairs_seen)
+    ctx.trained_next = [x for x in data.labels if x not in tw["never_next"]]
     log(f"evaluate: methods {methods}; real reference in {time.time() - t0:.0f}s")
     col = Collector()
     meta = {"boundaries": boundary_section(ctx, methods, col, SHARES["boundaries"])}
@@ -97,7 +99,7 @@ def run(data: EvalData, recognizer, models: dict, settings: Settings, log=print,
                                  "junction_stencils": int(len(ref.jerk_junction)), "skate": ref.skate,
                                  "foot_height": ref.foot_height},
                    "lengths": {data.labels[k]: [int(a), int(b)] for k, (a, b) in enumerate(zip(*lengths))},
-                   "trained_window_labels": trained_window_labels(data, pairs_seen),
+                   "trained_window_labels": tw,
                    "windows": {s: len(w) for s, w in data.windows.items()}, "seconds": time.time() - t0,
                    "source": data.source}
     res["checks"] = checks(res)

@@ -7,7 +7,7 @@ Protocol per repetition, over the DISTINCT boundaries (or segments) of the test 
   real samples of the same size. Over repetitions both become [mean, low, high] triples.
 - `verdict`: a FID whose mean lies at or below the floor's upper bound is "within noise" (it cannot
   be told from real test motion with this sample); a difference between two methods is "within noise"
-  when it is smaller than the floor's mean.
+  when it is smaller than the floor's mean or their intervals overlap.
 - `small_sample_note`: Fréchet distances over D-dimensional features need many more than D samples; a
   sample smaller than 10 x D is flagged beside the figure.
 """
@@ -43,10 +43,11 @@ def verdict(value: list[float] | None, floor: list[float] | None) -> str:
 
 
 def difference_verdict(a: list[float] | None, b: list[float] | None, floor: list[float] | None) -> str:
-    """How two methods' FIDs compare: 'within noise' if |a - b| < the floor's mean, else which is lower."""
+    """How two methods' FIDs compare: 'within noise' if |a - b| < the floor's mean or their intervals
+    overlap, else whether a is 'lower' or 'higher'."""
     if a is None or b is None or floor is None:
         return "n/a"
-    if abs(a[0] - b[0]) < floor[0]:
+    if abs(a[0] - b[0]) < floor[0] or (a[1] <= b[2] and b[1] <= a[2]):
         return "within noise"
     return "lower" if a[0] < b[0] else "higher"
 

@@ -6,9 +6,11 @@ uniformly from the labels OTHER than its previous label (all labels, not only th
 test split), with that label's default transition / action lengths. Recognizer top-1 of the generated
 S_c against the requested label: `label_change.<m>.top1`, and per boundary category of (previous,
 requested) (take_split.category): `label_change.<m>.<category>.top1`; per requested label:
-`per_label.<m>.<label>.top1` and `per_label.<m>.<category>.<label>.top1`.
-Reference rows: `per_label.real_test.<label>.top1` (real test segments, whole and as the recognizer
-sees them) and `per_label.actor.<label>.top1` (ACTOR's first step: PER_LABEL samples of every label).
+`per_label.<m>.<label>.top1` and `per_label.<m>.<category>.<label>.top1`; restricted to the labels the
+recognizer recognizes on real test segments (top-1 >= RECOGNIZABLE): `label_change.<m>.top1_recognizable`;
+to the labels that are S_c of some MACVAE training window: `label_change.<m>.top1_trained_labels`.
+Reference rows: `per_label.real_test.<label>.top1` (real test segments, cropped to the recognizer's
+max_len) and `per_label.actor.<label>.top1` (ACTOR's first step: PER_LABEL samples of every label).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from .rollout import actor_step
 from ..data.take_split import category
 
 PER_LABEL = 16  # ACTOR first-step samples per label and repetition
+RECOGNIZABLE = 0.8  # real test per-label top-1 at which a label counts as recognizable
 
 
 def requested_labels(prev: np.ndarray, n_labels: int, rng: np.random.Generator) -> np.ndarray:
@@ -49,6 +52,9 @@ def label_section(ctx: Context, methods: list[str], lengths: tuple[np.ndarray, n
     seg = ctx.data.segments("test", mirrored=False, max_len=ctx.rec.max_len)
     lg, _ = ctx.rec.model.predict(seg.joints, seg.lengths)
     hit = lg.argmax(1) == seg.labels
+    # labels the recognizer itself gets right on real test segments (>= RECOGNIZABLE): where a miss is the generator's
+    known = {int(k) for k in np.unique(seg.labels) if hit[seg.labels == k].mean() >= RECOGNIZABLE}
+    trained = {labels.index(x) for x in ctx.trained_next} if ctx.trained_next is not None else None
     t_sec = time.time()
     cats: dict[str, int] = {}
     for r in range(ctx.reps):
@@ -67,6 +73,13 @@ def label_section(ctx: Context, methods: list[str], lengths: tuple[np.ndarray, n
             lgm, _ = ctx.rec([c for _, _, c in out])
             ok = lgm.argmax(1) == req
             col.add(f"label_change.{m}.top1", float(ok.mean()))
+            rk = np.isin(req, list(known))
+            if rk.any():
+                col.add(f"label_change.{m}.top1_recognizable", float(ok[rk].mean()))
+            if trained is not None and np.isin(req, list(trained)).any():
+                tr_mask = np.isin(req, list(trained))
+                col.add(f"label_change.{m}.top1_trained_labels", float(ok[tr_mask].mean()))
+                col.add("label_change.requests.trained_label_share", float(tr_mask.mean()))
             _by_group(col, f"label_change.{m}", ok, cat)
             _by_group(col, f"per_label.{m}", ok, [labels[k] for k in req])
             for c in set(cat):

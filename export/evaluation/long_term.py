@@ -14,6 +14,9 @@ Per step k (lists of `steps` triples):
 - long_term.<m>.jump_cm: the seam jump into the step (none for step 1).
 Per category of (previous label, label) over steps 2..: long_term_category.<m>.<category>.top1.
 Reference: long_term.real_test.{foot_height, penetration, skate} (real test sequences).
+Repeated label (MACVAE variants): long_term_repeat.<m>.foot_height per step, every sequence one label
+(drawn from those MACVAE was trained to produce) at all steps: the protocol of the first evaluation,
+whose test pairs were mostly repetitions; it shows how the sinking depends on what is asked.
 """
 
 from __future__ import annotations
@@ -133,6 +136,16 @@ def long_term_section(ctx: Context, methods: list[str], lengths, col: Collector,
                         hits.setdefault(category(labels_all[labels[i, k - 1]], labels_all[labels[i, k]]), []).append(bool(o))
             for c, v in hits.items():
                 col.add(f"long_term_category.{name}.{c}.top1", float(np.mean(v)))
+        if ctx.trained_next:  # the same label at every step (what the test pairs mostly are): how far the feet sink
+            pool = [labels_all.index(x) for x in ctx.trained_next]
+            rep_labels = np.repeat(ctx.rng.choice(pool, size=(sequences, 1)), steps, axis=1)
+            for name in [m for m in methods if m in MACVAE_METHODS]:
+                seqs = _rollout(ctx, name, rep_labels, tl, al, style)
+                j, _ = ctx.data.joints([m.frames for m in seqs])
+                for k in range(steps):
+                    h = [foot_metrics.height_and_penetration(j[i, m.steps[k].trans_start:m.steps[k].end])[0]
+                         for i, m in enumerate(seqs)]
+                    col.add_steps(f"long_term_repeat.{name}.foot_height", k, float(np.mean(h)), steps)
         ctx.log(f"evaluate: long-term repetition {r + 1}/{ctx.reps} ({sequences} x {steps} steps) in {time.time() - tr:.0f}s")
         if out_of_time(ctx, r, t_sec, share):
             ctx.log(f"evaluate: time budget: long-term stops after {r + 1} repetitions")

@@ -10,6 +10,7 @@ its transition / action lengths:
 - `hold`: the transition repeats S_p's last frame; then the placed ACTOR S_c.
 - `inertialized`: the placed ACTOR motion (one frame longer), inertialized from S_p
   (inertialize.py): the S_p -> S_c offset decays, critically damped, over the transition.
+- `macvae_z0`: MACVAE with zero latent noise (its mean output), a diagnostic: does the seam pop without noise?
 - `<method>+finish`: the method's motion passed through a post-process (below) before any metric.
 
 Post-processing hook: `post` maps a method name to a callable
@@ -34,6 +35,7 @@ from .rollout import actor_step, macvae_step, style_ids
 
 MACVAE_METHODS = ("macvae", "macvae_zero_canon", "macvae_prevnet_all", "macvae_shared_latent")
 ACTOR_METHODS = ("actor_interp", "hold", "inertialized")
+ZERO_NOISE = "macvae_z0"  # MACVAE with z_p = z_c = 0 (a diagnostic row of the boundary section)
 FINISH = "+finish"
 
 Triple = tuple[np.ndarray, np.ndarray, np.ndarray]
@@ -73,7 +75,7 @@ def generate(name: str, gens: Generators, prev: list[np.ndarray], action: np.nda
     """[S_p, T, S_c] for B previous motions and requested labels/lengths (module docstring)."""
     base = name[:-len(FINISH)] if name.endswith(FINISH) else name
     if name != base and name not in gens.post:
-        raise ValueError(f"eval_methods.generate: no post-process registered for {name!r}")
+        raise ValueError(f"methods.generate: no post-process registered for {name!r}")
     out: list[Triple] = []
     for s in range(0, len(prev), batch):
         sl = slice(s, s + batch)
@@ -83,18 +85,33 @@ def generate(name: str, gens: Generators, prev: list[np.ndarray], action: np.nda
     return out
 
 
+class ZeroNoise:
+    """A model behind the same `generate` interface with its latent noise (the last two inputs of MACVAE,
+    the last of ACTOR) replaced by zeros: the mean output."""
+
+    def __init__(self, model, n_noise: int):
+        self.model, self.config, self.n_noise = model, model.config, n_noise
+
+    def generate(self, *args):
+        args = list(args)
+        for k in range(1, self.n_noise + 1):
+            args[-k] = torch.zeros_like(torch.as_tensor(args[-k]))
+        return self.model.generate(*args)
+
+
 def _generate_base(name, gens, prev, action, trans_len, curr_len, style, gen) -> list[Triple]:
-    if name in MACVAE_METHODS:
-        if name not in gens.models:
-            raise ValueError(f"eval_methods.generate: no {name} model")
-        m = gens.models[name]
+    if name in MACVAE_METHODS or name == ZERO_NOISE:
+        base = "macvae" if name == ZERO_NOISE else name
+        if base not in gens.models:
+            raise ValueError(f"methods.generate: no {base} model for {name!r}")
+        m = gens.models[base] if name != ZERO_NOISE else ZeroNoise(gens.models[base], 2)
         t, c = macvae_step(m, prev, action, trans_len, curr_len, style_ids(m, style), gen)
         return list(zip(prev, t, c))
     if name not in ACTOR_METHODS:
-        raise ValueError(f"eval_methods.generate: unknown method {name!r} (known: {MACVAE_METHODS + ACTOR_METHODS})")
+        raise ValueError(f"methods.generate: unknown method {name!r} (known: {MACVAE_METHODS + ACTOR_METHODS})")
     actor = gens.models.get("actor")
     if actor is None:
-        raise ValueError(f"eval_methods.generate: {name} needs the actor model")
+        raise ValueError(f"methods.generate: {name} needs the actor model")
     if name == "inertialized":
         placed = _placed_actor(actor, prev, action, trans_len + curr_len + 1, style, gen)
         out = []
@@ -114,7 +131,7 @@ def finish_triple(fn: PostFn, triple: Triple, gens: Generators) -> Triple:
     frames = np.concatenate([p, t, c]).astype(np.float32)
     out = np.asarray(fn(frames, [0, len(p)], [0, len(t)], gens.rest_joints, gens.parents, dict(gens.post_options)))
     if out.shape != frames.shape:
-        raise ValueError(f"eval_methods.finish_triple: post-process returned shape {out.shape}, expected {frames.shape}")
+        raise ValueError(f"methods.finish_triple: post-process returned shape {out.shape}, expected {frames.shape}")
     return out[:len(p)], out[len(p):len(p) + len(t)], out[len(p) + len(t):]
 
 

@@ -19,9 +19,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from .fid_protocol import difference_verdict, small_sample_note, verdict  # noqa: E402
 from ..data.take_split import CATEGORIES  # noqa: E402
+from .boundaries import CONTROLS  # noqa: E402
 
 SEAM_COLS = ("jump_cm", "jump_real_matched", "jump_max_cm_median", "jump_max_cm_p90", "velocity_mismatch",
-             "velocity_mismatch_real_matched", "freeze_ratio")
+             "velocity_mismatch_real_matched", "speed_after", "freeze_ratio")
 LONG_COLS = ("top1", "foot_height", "penetration", "skate_ratio", "jump_cm")
 
 
@@ -242,12 +243,25 @@ def write_report(res: dict, out: str | Path) -> None:
         tag = "PASS" if c["pass"] else ("FAIL" if c["pass"] is not None else "N/A")
         lines.append(f"- **{tag}** {c['text']}: value {_n(c['value'])}, threshold {_n(c['threshold'])}")
     lines += ["", "## Claims", ""] + claims(res)
-    lines += ["", "## Seams", "", "Seam = last S_p frame -> first generated frame (export/evaluation/seams.py). jump: mean joint "
-              "displacement (cm); jump_real_matched: real in-clip motion at the same pre-seam speed; jump_max: the fastest "
-              "joint (median, p90 over samples); velocity mismatch: |first generated velocity - last S_p velocity| (m/s) "
-              "with its matched real value; freeze ratio: mean joint speed over the 4 frames after the seam / real at matched "
-              "speed (1 = real, 0 = frozen). real_test: the real continuation of the same S_p.", ""]
-    lines += _rows(res, ["real_test"] + methods, "seam", SEAM_COLS)
+    diag = ["macvae_z0"] if any(k.startswith("seam.macvae_z0.") for k in res) else []
+    rows = ["real_test"] + methods + diag + list(CONTROLS)
+    lines += ["", "## Seams", "", "Seam = last S_p frame s-1 -> first generated frame s (export/evaluation/seams.py). jump: mean "
+              "joint displacement (cm); jump_real_matched: real in-clip motion at the same pre-seam speed; jump_max: the "
+              "fastest joint (median, p90 over samples); velocity mismatch: |first generated velocity - last S_p velocity| "
+              "(m/s) with its matched real value; speed_after: mean joint speed (m/s) over the 4 frames after the seam's jerk "
+              "stencil (frames s+3..s+6; the two steps s -> s+2 belong to the seam); freeze ratio: speed_after / real at "
+              "matched speed (1 = real, 0 = frozen). real_test: the real continuation of the same S_p; macvae_z0: MACVAE "
+              "with zero latent noise.", ""]
+    lines += _rows(res, rows, "seam", SEAM_COLS)
+    if b.get("short_transition_share") is not None:
+        lines += ["", f"{100 * b['short_transition_share']:.0f}% of the test boundaries have a transition shorter than 7 "
+                  "frames, so frames s+3..s+6 reach into S_c: hold's freeze ratio is above 0 because its own pop into "
+                  "ACTOR's S_c falls there."]
+    lines += ["", "Seam jump (cm) on boundaries the first (block) split trained on vs the others:", ""]
+    lines += _rows(res, methods + diag, "seam", ("jump_cm_seen_v1", "jump_cm_unseen_v1"))
+    lines += ["", "Controls (constructed, not methods): control_random_train = a random real train transition and action "
+              "placed on S_p's last frame (real motion that ignores the past pose); control_true_slerp = the slerp "
+              "between S_p's last frame and the real S_c's first frame, then the real S_c."]
     lines += ["", "## Transition smoothness (FlowMDM Peak Jerk, Area Under Jerk)", "",
               "Max-joint jerk (L1 over xyz of the third difference, m/s³) of the stencils from 3 frames before the seam "
               "through a 10-frame transition, averaged over samples: PJ = its maximum, AUJ = sum |curve - real in-clip "
@@ -256,20 +270,36 @@ def write_report(res: dict, out: str | Path) -> None:
               f"({meta.get('reference', {}).get('junction_stencils')}, mean {_n(meta.get('reference', {}).get('jerk_junction_mean'), 1)}) "
               "are excluded from it and shown as real_junction. real_in_clip: curves at random in-clip positions, the "
               "same number as a generated sample (the noise floor of PJ/AUJ).", ""]
-    lines += _rows(res, ["real_in_clip", "real_junction", "real_test"] + methods, "transition", ("peak_jerk", "auj"))
+    lines += _rows(res, ["real_in_clip", "real_junction"] + rows, "transition", ("peak_jerk", "auj", "peak_at_seam"))
+    lines += ["", "peak_at_seam: share of samples whose largest jerk is on one of the three stencils across the seam."]
     lines += ["", "![transition jerk](eval/transition_jerk.png)", "", "## Transition FID", "",
               "Recognizer features of the transition clip (T, extended into S_c to 5 frames); each method continues half A, "
               "the reference is the disjoint half B. 'within noise': the mean is at or below the floor's upper bound.", ""]
-    lines += _fid_rows(res, methods, "transition", "fid_floor.transition", b.get("half_generated"), dim)
+    lines += _fid_rows(res, methods + diag + list(CONTROLS), "transition", "fid_floor.transition", b.get("half_generated"), dim)
+    rt, rj = res.get("transition.control_random_train.fid"), _m(res, "seam.control_random_train.jump_cm")
+    if rt:
+        lines += ["", f"A real train transition that ignores S_p (control_random_train) scores {_fmt(rt)} "
+                  f"({verdict(rt, res.get('fid_floor.transition'))}) while its seam jumps {_n(rj, 2)} cm: the FID scores "
+                  "the transition clip alone and cannot see whether it continues S_p; the seam metrics can."]
+    tr = b.get("feature_trace", {})
+    if tr:
+        lines += ["", f"Spread of the real test features (trace of the covariance, one per boundary): transition clips "
+                  f"{_n(tr.get('transition'))}, actions {_n(tr.get('action'))}."]
     lines += ["", "## Action (S_c) with the real next label", ""]
-    lines += _fid_rows(res, methods, "action", "fid_floor.action", b.get("half_generated"), dim)
-    lines += ["", "Top-1 against the real next label (mostly the previous label: see the category counts in "
-              "reports/corpus.md):", ""] + _rows(res, ["real_test"] + methods, "action", ("top1",))
+    lines += _fid_rows(res, methods + diag + list(CONTROLS), "action", "fid_floor.action", b.get("half_generated"), dim)
+    lines += ["", f"Top-1 against the real next label, which is the previous label in {_n(_m(res, 'action.real_test.same_label_share'), 2)} "
+              "of these samples (so this is mostly 'keep doing the same'; the label-change section below asks for "
+              "a different one). seen_v1 / unseen_v1: boundaries the first block split did / did not train on.", ""]
+    lines += _rows(res, rows, "action", ("top1", "top1_seen_v1", "top1_unseen_v1"))
     cats = [c for c in CATEGORIES if any(f"label_change.{m}.{c}.top1" in res for m in methods)]
     lines += ["", "## Label change", "", f"Every distinct test boundary's real S_p, a requested label drawn uniformly from the "
               f"other {len(meta.get('labels', [])) - 1} labels, default lengths; {lab.get('requests_per_rep')} requests per "
               f"repetition (by category over all repetitions: {lab.get('category_requests')}). Top-1 against the request:", ""]
     lines += _rows(res, methods, "label_change", ("top1",) + tuple(f"{c}.top1" for c in cats))
+    lines += ["", "Restricted to requests of labels the recognizer recognizes on real test segments (top-1 >= 0.8) and "
+              "to labels that are S_c of some MACVAE training window (those are "
+              f"{_n(_m(res, 'label_change.requests.trained_label_share'), 2)} of the requests):", ""]
+    lines += _rows(res, methods, "label_change", ("top1_recognizable", "top1_trained_labels"))
     labels = meta.get("labels", [])
     rows = ["real_test", "actor"] + methods
     lines += ["", "Per label (requests of any category; real_test: real test segments; actor: ACTOR's first step):", "",
@@ -289,6 +319,15 @@ def write_report(res: dict, out: str | Path) -> None:
                   "|---" * (len(show) + 1) + "|"]
         for m in lt_methods:
             v = res.get(f"long_term.{m}.{metric}") or []
+            lines.append(f"| {m} | " + " | ".join(_fmt(v[k - 1] if k - 1 < len(v) else None) for k in show) + " |")
+        lines.append("")
+    rep = [m for m in lt_methods if res.get(f"long_term_repeat.{m}.foot_height")]
+    if rep:
+        lines += ["Lowest-foot height per step when every step repeats one label (long_term_repeat; the first "
+                  "evaluation's test pairs were mostly such repetitions):", "",
+                  "| method | " + " | ".join(f"step {k}" for k in show) + " |", "|---" * (len(show) + 1) + "|"]
+        for m in rep:
+            v = res[f"long_term_repeat.{m}.foot_height"]
             lines.append(f"| {m} | " + " | ".join(_fmt(v[k - 1] if k - 1 < len(v) else None) for k in show) + " |")
         lines.append("")
     lines += ["Top-1 per category over steps 2..:", ""]

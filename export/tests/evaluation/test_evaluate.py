@@ -137,6 +137,9 @@ def test_constructed_failures_read_as_failures(setup):
     # the real continuation of the same S_p (in-clip at the seam) matches its matched-speed reference
     assert 0.5 < res["seam.real_test.jump_ratio"][0] < 2.0
     assert res["seam.macvae.jump_cm"][0] > 2 * res["seam.real_test.jump_cm"][0]  # an untrained MACVAE pops
+    # real motion that ignores S_p: the seam sees it (the transition FID, scoring T alone, need not)
+    assert res["seam.control_random_train.jump_cm"][0] > 2 * res["seam.real_test.jump_cm"][0]
+    assert _is_triple(res["transition.control_true_slerp.fid"])
     # the post-process ran on the triples (2 steps) and on the long-term motions (one step start per step)
     assert 2 in CALLS and QUICK.long_steps in CALLS
 

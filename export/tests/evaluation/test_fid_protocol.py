@@ -25,6 +25,7 @@ def test_identical_zero_halves_floor_and_a_shift_above_it():
     assert gen_shift > 3.0 and fid_protocol.verdict([gen_shift] * 3, floor) == "above the floor"
     assert fid_protocol.difference_verdict([0.01] * 3, [0.02] * 3, floor) == "within noise"
     assert fid_protocol.difference_verdict([0.01] * 3, [4.0] * 3, floor) == "lower"
+    assert fid_protocol.difference_verdict([1.0, 0.5, 1.5], [1.3, 1.0, 1.6], [0.05] * 3) == "within noise"
 
 
 def test_small_samples_are_flagged():
