@@ -1,5 +1,5 @@
 /**
- * npm run bench [-- --models public/models] [--reps 20] [--warmup 3] [--quick] [--skip node,chromium,webgpu-swiftshader,first-frame,cpu]
+ * npm run bench [-- --models public/models] [--reps 20] [--warmup 3] [--quick] [--skip node,chromium,webgpu-swiftshader,first-frame,cpu,finish]
  *
  * One MACVAE step (batch 1 and 4) and one ACTOR step on: onnxruntime-web WASM in Node (1 and 2
  * threads), onnxruntime-node native (1 and 2), onnxruntime-web WASM in headless Chromium on our
@@ -9,7 +9,8 @@
  * plain and fast, and the optimised variants of fast.
  * Also: FLOPs per step (python -m export flops) and the GFLOP/s achieved vs the measured ceilings
  * (native sgemm, WASM SIMD128 mul+add), first frame of the built app from a share link, JS bundle
- * bytes, CPU time per frame of FK and the viewer's bone update, peak memory.
+ * bytes, CPU time per frame of FK and the viewer's bone update, motion finishing per frame in Node and
+ * in Chromium (bench/finish.mjs, on a 20-step timeline of the bundle), peak memory.
  * Prints a table, writes reports/bench.json (keeping its "python" key) and reports/bench.md.
  */
 import { spawnSync } from 'node:child_process';
@@ -88,12 +89,17 @@ if (!skip.has('node')) {
 }
 
 let built = null;
+// the bench page's server: the page, onnxruntime-web, the files it times, and the app's thread rule
+const benchRoots = {
+  '/bench/': path.join(ROOT, 'bench'), '/ort/': path.join(ROOT, 'node_modules/onnxruntime-web/dist'), '/models/': modelsDir,
+  '/variants/': variantsDir, '/src/worker/': path.join(ROOT, 'src/worker'),
+};
+const urls = Object.fromEntries(Object.entries(files).map(([k, p]) => [k, (p.startsWith(modelsDir) ? '/models/' : '/variants/') + path.basename(p)]));
 if (!skip.has('chromium') || !skip.has('first-frame')) {
   await withBrowser(async (browser) => {
     out.chromium_version = browser.version();
     if (!skip.has('chromium')) {
-      const server = await startServer({ roots: { '/bench/': path.join(ROOT, 'bench'), '/ort/': path.join(ROOT, 'node_modules/onnxruntime-web/dist'), '/models/': modelsDir, '/variants/': variantsDir } });
-      const urls = Object.fromEntries(Object.entries(files).map(([k, p]) => [k, (p.startsWith(modelsDir) ? '/models/' : '/variants/') + path.basename(p)]));
+      const server = await startServer({ roots: benchRoots });
       const plan = (keys, threads) => keys.flatMap((key) => [1, 4].map((batch) => ({ key, batch, threads })));
       try {
         const res = await benchChromium(browser, {
@@ -135,9 +141,8 @@ if (built) fs.rmSync(built, { recursive: true, force: true });
 if (!skip.has('chromium') && !skip.has('webgpu-swiftshader')) {
   // A software WebGPU adapter (extra flags): checks the WebGPU path runs; CPU-emulated, not GPU speed.
   await withBrowser(async (browser) => {
-    const server = await startServer({ roots: { '/bench/': path.join(ROOT, 'bench'), '/ort/': path.join(ROOT, 'node_modules/onnxruntime-web/dist'), '/models/': modelsDir, '/variants/': variantsDir } });
+    const server = await startServer({ roots: benchRoots });
     try {
-      const urls = Object.fromEntries(Object.entries(files).map(([k, p]) => [k, (p.startsWith(modelsDir) ? '/models/' : '/variants/') + path.basename(p)]));
       log('chromium WebGPU on SwiftShader ...');
       const res = await benchWebgpu(browser, { url: server.url, manifest, files: urls, webgpuKeys: Object.keys(files).filter((k) => k.endsWith('.bundle')), batches: [1], reps: Math.min(reps, 5), warmup: 1 }, 'ort-web-webgpu-swiftshader');
       out.rows.push(...res.rows);
@@ -168,6 +173,16 @@ if (!skip.has('cpu')) {
   } catch (e) {
     out.frame_cpu = null;
     out.notes.push(`frame cpu: ${e.message.slice(0, 300)}`);
+  }
+}
+
+if (!skip.has('finish') && manifest.models.some((m) => m.kind === 'macvae')) {
+  try {
+    const { finishCost } = await import('./finish.mjs');
+    out.finish_cpu = (await finishCost({ modelsDir, steps: 20, chromium: !skip.has('chromium'), log })).cost;
+  } catch (e) {
+    out.finish_cpu = null;
+    out.notes.push(`finish cpu: ${e.message.slice(0, 300)}`);
   }
 }
 

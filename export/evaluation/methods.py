@@ -16,7 +16,7 @@ its transition / action lengths:
 Post-processing hook: `post` maps a method name to a callable
     finish(frames (N, 315), step_starts list[int], trans_lens list[int], rest_joints (52, 3),
            parents list[int], options dict) -> frames (N, 315)
-(the signature of export/finishing's finish_motion). For a triple the whole [S_p, T, S_c] is passed
+(`find_finishing` wraps export/finishing's finish_motion in it). For a triple the whole [S_p, T, S_c] is passed
 with step_starts [0, l_p] and trans_lens [0, l_t] (step 1 = S_p, step 2 = T then S_c); the returned
 frames are cut back at the same lengths.
 """
@@ -135,11 +135,20 @@ def finish_triple(fn: PostFn, triple: Triple, gens: Generators) -> Triple:
     return out[:len(p)], out[len(p):len(p) + len(t)], out[len(p) + len(t):]
 
 
-def find_finishing() -> PostFn | None:
-    """export.finishing.finish_motion if that package exists (the finishing pass), else None. Named as a
-    string, like cli.py names its commands: the package comes later and takes its own layer."""
-    import importlib
+def find_finishing(sole_y: float | None = None, **stages) -> PostFn | None:
+    """The post-process of export/finishing (issue #16) behind the hook's signature, or None when that
+    package is absent. sole_y: the body's sole height (finishing.finish_body); stages: seams / ground /
+    feet switches passed through (all on by default, as on the page)."""
     try:
-        return importlib.import_module("export.finishing").finish_motion
-    except (ImportError, AttributeError):
+        from ..finishing import finish_body, finish_motion
+    except ImportError:
         return None
+    if sole_y is None:
+        from ..body.asset import load_body
+        from ..paths import BODY
+        _, sole_y = finish_body(load_body(BODY))
+
+    def finish(frames, step_starts, trans_lens, rest_joints, parents, options):
+        out, _ = finish_motion(frames, rest_joints, float(sole_y), list(zip(step_starts, trans_lens)), **stages)
+        return out
+    return finish

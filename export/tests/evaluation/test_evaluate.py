@@ -175,3 +175,14 @@ def test_time_budget_keeps_at_least_two_repetitions():
     assert not out_of_time(ctx, 5, start, 0.5)  # no budget: never stop
     ctx.budget_s, ctx.started = 3600.0, time.time()
     assert not out_of_time(ctx, 1, time.time() - 1.0, 0.5)
+
+
+def test_the_finishing_pass_plugs_into_the_hook(setup):
+    from export.evaluation.methods import Generators, find_finishing, finish_triple
+    data, _ = setup
+    finish = find_finishing(sole_y=float(data.rest_joints[:, 1].min()))
+    assert finish is not None  # export/finishing exists
+    w = data.windows["test"]
+    triple = (w.part(0, "prev"), w.part(0, "trans"), w.part(0, "curr"))
+    out = finish_triple(finish, triple, Generators({}, data.rest_joints, list(data.parents)))
+    assert [len(x) for x in out] == [len(x) for x in triple] and np.isfinite(np.concatenate(out)).all()
