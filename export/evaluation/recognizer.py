@@ -32,7 +32,7 @@ class RecognizerConfig:
     layers: int = 4
     feature_dim: int = 30
     max_len: int = 120
-    min_crop: int = 20  # training crops are at least this many frames (and at least half the segment)
+    min_crop: int = 5  # training crops: length log-uniform in [min_crop, min(segment, max_len)] frames
     epochs: int = 60
     batch_size: int = 64
     lr: float = 5e-4

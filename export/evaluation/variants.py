@@ -11,7 +11,7 @@ export/evaluation/evaluate.py's action section (same recognizer, same features, 
 - macvae: the real test windows' S_p, prepared by rollout.macvae_step exactly as for the PyTorch model
   (last frames that fit, face-front/zero canonicalization per the model config, left-aligned, zero
   padding, prev_len / trans_len / curr_len / action / style ids of the window), via
-  evaluate.generate_windows; the ONNX file sits behind the models' `generate` interface (OnnxModel).
+  generate_windows; the ONNX file sits behind the models' `generate` interface (OnnxModel).
 - actor: the test windows' action labels, S_c lengths and styles (evaluate's `actor` row).
 Per repetition r (noise seed seed + r, capped window sample drawn once per repetition and shared by
 all variants): FID vs real test S_c features, FID vs real train S_c features, top-1; then
@@ -42,8 +42,9 @@ from ..onnx.onnx_export import INPUTS
 from ..paths import CACHE, sha256_file
 from . import metrics
 from .eval_data import EvalData, load_eval_data
-from .evaluate import Recognize, generate_windows
+from .recognize import Recognize
 from .recognizer import load_recognizer
+from .rollout import actor_step, macvae_step, style_ids
 from .settings import capped
 
 MODELS = ("macvae", "actor")
@@ -57,7 +58,7 @@ DEFAULT_CACHE = CACHE / "variants"
 @dataclass
 class Settings:
     reps: int = 5
-    cap_per_label: int = 40  # as settings.Settings: windows per label in each generated / reference sample
+    cap_per_label: int = 40  # windows per label in each generated / reference sample (settings.capped)
     seed: int = 0
     threads: int = 1
     quick: bool = False
@@ -91,6 +92,23 @@ class OnnxModel:
         out = self.sess.run(None, feeds)[0]
         self.outputs.append(out)
         return torch.from_numpy(out)
+
+
+def generate_windows(name: str, model, actor, w, idx: np.ndarray, gen: torch.Generator,
+                     batch: int = 256) -> list[tuple]:
+    """'macvae': (S_p, T, S_c) continuing the windows' real S_p; 'actor': (None, None, S_c) single steps."""
+    out = []
+    for s in range(0, len(idx), batch):
+        ii = idx[s:s + batch]
+        if name == "macvae":
+            prev = [w.part(i, "prev") for i in ii]
+            t, c = macvae_step(model, prev, w.action[ii], w.trans_len[ii], w.curr_len[ii], style_ids(model, w.style[ii]), gen)
+            out += list(zip(prev, t, c))
+        elif name == "actor":
+            out += [(None, None, c) for c in actor_step(actor, w.action[ii], w.curr_len[ii], style_ids(actor, w.style[ii]), gen)]
+        else:
+            raise ValueError(f"variants.generate_windows: unknown method {name!r}")
+    return out
 
 
 def bundle_models(bundle: str | Path) -> dict[str, tuple[Path, object]]:
