@@ -126,8 +126,11 @@ def splice(a_frames: np.ndarray, b_frames: np.ndarray, joints: Callable[[np.ndar
                          f"(need >= {min_next + blend + 2})")
     a_lo = max(min_prev, len(a_frames) - search)
     b_hi = min(search, len(b_frames) - min_next - blend - 1) + 1
-    fa = features(a_frames, joints(a_frames))
-    fb = features(b_frames, joints(b_frames))
-    i, j, cost = best_cut(fa, fb, a_lo, b_hi)
+    # features of the searched frames only, with one frame of margin for the velocity (np.gradient)
+    a0, b1 = a_lo - 1, min(len(b_frames), b_hi + 1)
+    fa = features(a_frames[a0:], joints(a_frames[a0:]))
+    fb = features(b_frames[:b1], joints(b_frames[:b1]))
+    i, j, cost = best_cut(fa, fb, 1, b_hi)
+    i += a0
     b_al = align(b_frames, j, a_frames[i])
     return Splice(i, j, cost, inertialize(a_frames[:i + 1], b_al, j, blend).astype(np.float32))
