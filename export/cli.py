@@ -41,6 +41,8 @@ PIPELINE: list[tuple[str, list[Command]]] = [
                 "runs/recognizer/: the GRU action recognizer the metrics use"),
         Command("evaluate", "export.evaluation.evaluate",
                 "reports/eval.{json,md} and reports/eval/*.png: the paper-style evaluation"),
+        Command("locomotion", "export.evaluation.locomotion",
+                "reports/locomotion.{json,md}: ACTOR first-step skate and ankle lift, pelvis travel over 20-chip timelines"),
         Command("eval-report", "export.evaluation.report", "reports/eval.md and its plots again from reports/eval.json"),
         Command("joint-angles", "export.evaluation.joint_angles",
                 "local joint angles of real, reconstructed and rolled-out motion (the twisted-waist check)"),
