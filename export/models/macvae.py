@@ -27,6 +27,7 @@ import torch
 import torch.nn as nn
 
 from . import layers as L
+from ..geometry.rotations import rot6d_to_matrix
 from .config import ModelConfig
 
 Tensor = torch.Tensor
@@ -147,10 +148,15 @@ class MACVAE(nn.Module):
 
     @staticmethod
     def anchor_frame(prev: Tensor, prev_len: Tensor) -> Tensor:
-        """The last S_p frame prev[b, prev_len[b] - 1] -> (B, 315)."""
+        """The last S_p frame prev[b, prev_len[b] - 1] -> (B, 315), its 52 6D rotations made orthonormal
+        (Gram-Schmidt): real frames already are, but a recurrent rollout feeds back generated 6D, and
+        residuals on raw 6D drifted until Gram-Schmidt failed (NaN after 16-19 steps)."""
         b, _, fd = prev.shape
         idx = (prev_len - 1).clamp(min=0)[:, None, None].expand(b, 1, fd)  # (B, 1, 315)
-        return torch.gather(prev, 1, idx)[:, 0]
+        a = torch.gather(prev, 1, idx)[:, 0]
+        d6 = a[:, :312].reshape(b, 52, 6)  # (B, 312) -> (B, 52, 6)
+        rows = rot6d_to_matrix(d6)[..., :2, :].reshape(b, 312)  # (B, 52, 2, 3) -> (B, 312)
+        return torch.cat((rows, a[:, 312:]), 1)
 
     def prior(self, prev: Tensor, prev_len: Tensor, action: Tensor, style: Tensor) -> tuple[Tensor, Tensor]:
         """PrevNet + CurrNet: -> mu, logvar (B, K, D)."""

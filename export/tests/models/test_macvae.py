@@ -171,8 +171,9 @@ def test_seam_offset_zero_residual_reproduces_the_last_prev_frame():
     out = m.generate(prev, lp, lt, lc, act, st, zp, zc)
     for i in range(3):
         n = int(lt[i] + lc[i])
-        anchor = prev[i, int(lp[i]) - 1]
+        anchor = MACVAE.anchor_frame(prev[i:i + 1], lp[i:i + 1])[0]  # the last S_p frame, 6D orthonormalized
         assert torch.allclose(out[i, :n], anchor.expand(n, -1), atol=1e-5)
+        assert torch.allclose(anchor[312:], prev[i, int(lp[i]) - 1, 312:])
     plain = tiny(seam_offset=False)
     plain.load_state_dict(m.state_dict())
     out2 = plain.generate(prev, lp, lt, lc, act, st, zp, zc)
@@ -190,3 +191,19 @@ def test_issue15_flags_round_trip_and_old_configs_load_with_old_behaviour():
     assert (o.seam_offset, o.prior_loss, o.foot_contact, o.accel_matched, o.kl_ramp) == (False,) * 5
     with pytest.raises(ValueError, match="canon must be one of"):
         MACVAEConfig(labels=("a",), canon="upright")
+
+
+def test_seam_offset_anchor_is_orthonormalized_so_fed_back_6d_cannot_drift():
+    """A generated frame's raw 6D fed back as S_p (scaled, sheared) gives the same anchor as the clean one."""
+    from export.geometry import frame as frame_mod
+    from export.geometry import rotations as R
+    g = torch.Generator().manual_seed(3)
+    rots = R.axis_angle_to_matrix(torch.randn(1, 52, 3, generator=g))
+    clean = frame_mod.pack(rots, torch.randn(1, 3, generator=g))  # (1, 315)
+    d6 = clean[:, :312].reshape(1, 52, 2, 3)
+    drifted = torch.cat((torch.stack((3.0 * d6[:, :, 0], 0.5 * d6[:, :, 1] + 0.2 * d6[:, :, 0]), 2).reshape(1, 312),
+                         clean[:, 312:]), 1)
+    lp = torch.tensor([1])
+    a = MACVAE.anchor_frame(clean[:, None], lp)
+    b = MACVAE.anchor_frame(drifted[:, None], lp)
+    assert torch.allclose(a, clean, atol=1e-5) and torch.allclose(b, clean, atol=1e-5)
