@@ -11,8 +11,8 @@ real A vs real B. Keys (values are per repetition, collected into triples):
   the seam), fid, fid_train} and transition.{real_test, real_in_clip,
   real_junction}.{peak_jerk, auj};
 - action.<m>.{fid, fid_train, top1, top1_seen_v1, top1_unseen_v1}, action.real_test.{top1, same_label_share};
-- the same for macvae_z0 (MACVAE with zero noise) and two constructed controls (control_triples): a random real train transition that ignores
-  S_p, and the exact slerp between the true frames;
+- the same for macvae_z0 (MACVAE with zero noise) and two constructed controls (control_triples): a
+  random real train transition that ignores S_p, and the exact slerp between the true frames;
 - fid_floor.transition, fid_floor.action.
 The transition clip scored by the recognizer is T, extended into S_c to at least MIN_CLIP frames (the
 recognizer is trained on crops of 5+ frames).
@@ -179,8 +179,9 @@ def boundary_section(ctx: Context, methods: list[str], col: Collector, share: fl
         if out_of_time(ctx, r, t_sec, share):
             ctx.log(f"evaluate: time budget: boundary section stops after {r + 1} repetitions")
             break
-    seen = np.zeros(0, bool) if len(w) == 0 else np.array([w.seen_v1[w.boundary == k].any() for k in np.unique(w.boundary)])
-    meta.update(short_transition_share=float(np.mean(w.trans_len[one] < seams.AFTER + 1)), reps=r + 1, boundaries=int(len(np.unique(w.boundary))), windows=len(w), half_generated=int(len(a)),
+    seen = np.array([w.seen_v1[w.boundary == k].any() for k in np.unique(w.boundary)], bool)
+    meta.update(short_transition_share=float(np.mean(w.trans_len[one] < seams.AFTER + 1)), reps=r + 1,
+                boundaries=int(len(np.unique(w.boundary))), windows=len(w), half_generated=int(len(a)),
                 half_reference=int(len(b)), train_boundaries=int(len(tr_idx)),
                 seen_v1_share=float(seen.mean()) if len(seen) else None)
     return meta

@@ -278,8 +278,10 @@ def write_report(res: dict, out: str | Path) -> None:
     lines += _fid_rows(res, methods + diag + list(CONTROLS), "transition", "fid_floor.transition", b.get("half_generated"), dim)
     rt, rj = res.get("transition.control_random_train.fid"), _m(res, "seam.control_random_train.jump_cm")
     if rt:
-        lines += ["", f"A real train transition that ignores S_p (control_random_train) scores {_fmt(rt)} "
-                  f"({verdict(rt, res.get('fid_floor.transition'))}) while its seam jumps {_n(rj, 2)} cm: the FID scores "
+        ft = res.get("fid_floor_train.transition")
+        lines += ["", f"A real train transition that ignores S_p (control_random_train) scores {_fmt(rt)} against real "
+                  f"test, next to the real train-vs-test distance {_fmt(ft)} (the floor row's right column) and below "
+                  f"MACVAE's {_fmt(res.get('transition.macvae.fid'))}, while its seam jumps {_n(rj, 2)} cm: the FID scores "
                   "the transition clip alone and cannot see whether it continues S_p; the seam metrics can."]
     tr = b.get("feature_trace", {})
     if tr:

@@ -23,7 +23,7 @@ class Settings:
 
 
 QUICK = Settings(reps=2, long_steps=4, long_sequences=6, budget_minutes=0.0, quick=True)
-SHARES = {"boundaries": 0.45, "labels": 0.65, "long_term": 0.97}  # cumulative shares of the budget
+SHARES = {"boundaries": 0.35, "labels": 0.55, "long_term": 0.97}  # cumulative shares of the budget
 
 
 def out_of_time(budget_s: float, run_start: float, r: int, section_start: float, share: float) -> bool:
