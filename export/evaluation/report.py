@@ -106,6 +106,11 @@ def claims(res: dict) -> list[str]:
         out.append(_claim("MACVAE keeps the ground under the feet over the sequence (lowest foot within 2 cm of real "
                           "at the last step)", "holds" if abs(f - ref) <= 0.02 else "does NOT hold",
                           f"step {last + 1}: {_n(f)} m vs real test {_n(ref)} m"))
+    missing = [k for k in ("macvae_zero_canon", "macvae_prevnet_all", "macvae_shared_latent")
+               if k not in res.get("meta", {}).get("methods", [])]
+    if missing:
+        out.append(_claim("The ablations (face-front vs zero canonicalization, PrevNet on 4 frames vs the whole S_p, "
+                          "separate vs shared latents)", "not measured", f"no checkpoint for {', '.join(missing)}"))
     d, p, s = (res.get(f"transition.{k}.fid") for k in ("macvae", "macvae_prevnet_all", "macvae_shared_latent"))
     for other, text in ((p, "PrevNet on the last 4 frames beats PrevNet on the whole S_p (transition FID)"),
                         (s, "Separate transition/action latents beat one shared latent (transition FID)")):
