@@ -106,6 +106,11 @@ def claims(res: dict) -> list[str]:
         out.append(_claim("MACVAE keeps the ground under the feet over the sequence (lowest foot within 2 cm of real "
                           "at the last step)", "holds" if abs(f - ref) <= 0.02 else "does NOT hold",
                           f"step {last + 1}: {_n(f)} m vs real test {_n(ref)} m"))
+    missing = [k for k in ("macvae_zero_canon", "macvae_prevnet_all", "macvae_shared_latent")
+               if k not in res.get("meta", {}).get("methods", [])]
+    if missing:
+        out.append(_claim("The ablations (face-front vs zero canonicalization, PrevNet on 4 frames vs the whole S_p, "
+                          "separate vs shared latents)", "not measured", f"no checkpoint for {', '.join(missing)}"))
     d, p, s = (res.get(f"transition.{k}.fid") for k in ("macvae", "macvae_prevnet_all", "macvae_shared_latent"))
     for other, text in ((p, "PrevNet on the last 4 frames beats PrevNet on the whole S_p (transition FID)"),
                         (s, "Separate transition/action latents beat one shared latent (transition FID)")):
@@ -278,8 +283,10 @@ def write_report(res: dict, out: str | Path) -> None:
     lines += _fid_rows(res, methods + diag + list(CONTROLS), "transition", "fid_floor.transition", b.get("half_generated"), dim)
     rt, rj = res.get("transition.control_random_train.fid"), _m(res, "seam.control_random_train.jump_cm")
     if rt:
-        lines += ["", f"A real train transition that ignores S_p (control_random_train) scores {_fmt(rt)} "
-                  f"({verdict(rt, res.get('fid_floor.transition'))}) while its seam jumps {_n(rj, 2)} cm: the FID scores "
+        ft = res.get("fid_floor_train.transition")
+        lines += ["", f"A real train transition that ignores S_p (control_random_train) scores {_fmt(rt)} against real "
+                  f"test, next to the real train-vs-test distance {_fmt(ft)} (the floor row's right column) and below "
+                  f"MACVAE's {_fmt(res.get('transition.macvae.fid'))}, while its seam jumps {_n(rj, 2)} cm: the FID scores "
                   "the transition clip alone and cannot see whether it continues S_p; the seam metrics can."]
     tr = b.get("feature_trace", {})
     if tr:
