@@ -12,7 +12,7 @@
  */
 import fs from 'node:fs';
 import path from 'node:path';
-import { frames, ROOT, startApp } from './harness.mjs';
+import { frames, loadFinishCpu, ROOT, startApp } from './harness.mjs';
 import { openFresh, waitGenerated } from './appHelpers.mjs';
 import { labelWalk } from '../../bench/finish.mjs';
 
@@ -23,11 +23,7 @@ const manifest = JSON.parse(fs.readFileSync(path.join(ROOT, 'public/models/manif
 const walk = labelWalk(manifest, STEPS, 102);
 
 // joint positions in Node, with the same core code (bench/finish.mjs builds it)
-const { build } = await import('vite');
-const cache = path.join(ROOT, 'node_modules/.cache/multiact-finish-shots');
-await build({ configFile: false, publicDir: false, logLevel: 'warn', root: ROOT, build: { ssr: path.join(ROOT, 'bench/cpu/finishCpu.ts'), outDir: cache, emptyOutDir: true } });
-const mod = await import(path.join(cache, 'finishCpu.js'));
-const bodyBytes = new Uint8Array(fs.readFileSync(path.join(ROOT, 'public/models/body.bin')));
+const { mod, bodyBytes } = await loadFinishCpu('multiact-finish-shots');
 
 const app = await startApp({ viewport: { width: 1280, height: 860 } });
 try {

@@ -235,3 +235,15 @@ export function diffPixels(a, b, rect = null, tol = 24) {
   }
   return { changed: n, total: Math.max(0, x1 - x0) * Math.max(0, y1 - y0) };
 }
+
+/** The core's joint-position and finishing code for Node scripts (bench/cpu/finishCpu.ts, built by
+ * vite as an SSR module into node_modules/.cache/<cacheName>), with the bundled body's bytes. */
+export async function loadFinishCpu(cacheName) {
+  const { build } = await import('vite');
+  const outDir = path.join(ROOT, 'node_modules/.cache', cacheName);
+  await build({ configFile: false, publicDir: false, logLevel: 'warn', root: ROOT,
+    build: { ssr: path.join(ROOT, 'bench/cpu/finishCpu.ts'), outDir, emptyOutDir: true } });
+  const mod = await import(path.join(outDir, 'finishCpu.js'));
+  const bodyBytes = new Uint8Array(fs.readFileSync(path.join(ROOT, 'public/models/body.bin')));
+  return { mod, bodyBytes };
+}

@@ -10,7 +10,7 @@
  */
 import fs from 'node:fs';
 import path from 'node:path';
-import { frames, ROOT, startApp } from './harness.mjs';
+import { frames, loadFinishCpu, ROOT, startApp } from './harness.mjs';
 import { openFresh, waitGenerated } from './appHelpers.mjs';
 
 const OUT = path.resolve(process.argv[2] ?? path.join(ROOT, 'reports/screens'));
@@ -20,11 +20,7 @@ const want = ['stand', 'wave-right-hand', 'walk', 'bow', 'run', 'kick', 'stand']
 const missing = want.filter((l) => !manifest.labels.includes(l));
 if (missing.length) throw new Error(`timelineFilmstrip: the bundle lacks labels ${missing.join(', ')}`);
 
-const { build } = await import('vite');
-const cache = path.join(ROOT, 'node_modules/.cache/multiact-timeline-filmstrip');
-await build({ configFile: false, publicDir: false, logLevel: 'warn', root: ROOT, build: { ssr: path.join(ROOT, 'bench/cpu/finishCpu.ts'), outDir: cache, emptyOutDir: true } });
-const mod = await import(path.join(cache, 'finishCpu.js'));
-const bodyBytes = new Uint8Array(fs.readFileSync(path.join(ROOT, 'public/models/body.bin')));
+const { mod, bodyBytes } = await loadFinishCpu('multiact-timeline-filmstrip');
 
 const app = await startApp({ viewport: { width: 1280, height: 860 } });
 try {
