@@ -93,18 +93,28 @@ def _log(run_dir: str, record: dict, name: str = "log.txt") -> None:
     print(line, flush=True)
 
 
-def mean_target_frame(data: Data, offset: bool = False) -> Tensor:
+def mean_target_frame(data: Data) -> Tensor:
     """The mean of the frames a model must produce (MACVAE: [T, S_c] of each window; ACTOR: the
-    segment), (315,); offset: the mean of each frame minus its window's last S_p frame (seam_offset)."""
+    segment), (315,)."""
     w = data.frames.shape[1]
     t = torch.arange(w)[None, :]  # (1, W)
     start = data.prev_len[:, None]
     valid = (t >= start) & (t < start + data.trans_len[:, None] + data.curr_len[:, None])  # (N, W)
-    frames = data.frames
-    if offset:
-        idx = (data.prev_len - 1).clamp(min=0)[:, None, None].expand(-1, 1, frames.shape[2])  # (N, 1, 315)
-        frames = frames - torch.gather(frames, 1, idx)
-    return frames[valid].mean(0)
+    return data.frames[valid].mean(0)
+
+
+HOLD_START_GAIN = 0.01  # seam_offset: the output layer's weights are scaled by this at the start
+
+
+def init_hold_start(model) -> None:
+    """seam_offset: starts the residual layer at ~0 (zero bias, weights x HOLD_START_GAIN), so an
+    untrained model holds the last S_p frame instead of jumping. The mean-residual bias (below) put
+    the first generated frame 33 cm from the anchor (the mean travel of the continuation windows);
+    after 1,531 steps the first frame still sat 6.4 cm off and the next ones froze (issue #15)."""
+    conv = model.dec_out.conv
+    with torch.no_grad():
+        conv.bias.zero_()
+        conv.weight.mul_(HOLD_START_GAIN)
 
 
 def init_output_bias(model, mean_frame: Tensor) -> None:
@@ -144,14 +154,17 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
             if os.path.exists(os.path.join(run_dir, name)):
                 os.remove(os.path.join(run_dir, name))
         model = build_model(model_config)
-        if mean_init:
-            init_output_bias(model, mean_target_frame(train_data, getattr(model_config, "seam_offset", False)))
+        hold = getattr(model_config, "seam_offset", False)
+        if hold:
+            init_hold_start(model)
+        elif mean_init:
+            init_output_bias(model, mean_target_frame(train_data))
         opt = torch.optim.AdamW(model.parameters(), lr=lr)
         n_params = sum(p.numel() for p in model.parameters())
         _log(run_dir, {"event": "start", "config": model_config.to_dict(), "params": n_params,
                        "train": len(train_data), "val": len(val_data), "batch_size": batch_size, "lr": lr,
                        "seed": seed, "minutes": minutes, "weights": losses.WEIGHTS.to_dict(),
-                       "output_bias": "mean target frame" if mean_init else "default",
+                       "output_bias": "hold start (zero residual)" if hold else "mean target frame" if mean_init else "default",
                        **(extra_info or {})})
     model.train()
 

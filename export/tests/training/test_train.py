@@ -72,6 +72,29 @@ def test_output_bias_starts_at_the_mean_target_frame(kind):
     assert float(a1.norm(dim=-1).min()) > 0.5
 
 
+def test_seam_offset_model_starts_by_holding_the_last_prev_frame():
+    """init_hold_start: an untrained seam_offset MACVAE continues S_p without a jump (the mean-residual
+    bias made the first frame jump by the data's mean travel); the default init does not."""
+    d = synthetic("macvae", 6, 3, seed=4)
+    common = dict(labels=["a", "b", "c"], d_model=32, n_heads=4, enc_layers=1, dec_layers=1, ff=64, dropout=0.0,
+                  seam_offset=True)
+    torch.manual_seed(0)
+    model = build_model(MACVAEConfig(**common))
+    n, w = len(d), d.frames.shape[1]
+    t = torch.arange(w)[None, :]
+    prev = d.frames * (t < d.prev_len[:, None])[..., None]
+    z = torch.zeros(n, model.config.latent)
+
+    def first_gap():
+        out = model.generate(prev, d.prev_len, d.trans_len, d.curr_len, d.action, d.style, z, z)
+        return float((out[:, :1] - model.anchor_frame(prev, d.prev_len)[:, None]).abs().max())
+
+    before = first_gap()  # PyTorch's default init: a random residual
+    train.init_hold_start(model)
+    after = first_gap()
+    assert before > 0.5 and after < 0.05 * before, (before, after)
+
+
 ISSUE15 = dict(seam_offset=True, prior_loss=True, foot_contact=True, accel_matched=True, kl_ramp=True)
 
 
@@ -85,8 +108,12 @@ def test_macvae_with_the_issue15_flags_trains_on_every_named_term(tmp_path):
                       max_steps=15, log_every_s=0.0, val_every_s=1e9)
     assert {"vertex", "pose", "accel_ms2", "foot", "prior_vertex", "seam", "kl"} <= set(res["val"])
     assert "accel" not in res["val"]
+    # the hold start (init_hold_start) is already close on this slow synthetic motion and Adam's first
+    # steps leave it; what must hold is that the prior path is then learned
     curve = [json.loads(x) for x in (tmp_path / "m" / "curve.jsonl").read_text().splitlines()]
-    assert curve[-1]["val_prior_vertex"] < curve[0]["val_prior_vertex"]
+    logged = [json.loads(x) for x in (tmp_path / "m" / "log.txt").read_text().splitlines()]
+    worst = max(r["prior_vertex"] for r in logged if "prior_vertex" in r)
+    assert curve[-1]["val_prior_vertex"] < 0.5 * worst
     _, config = load_checkpoint(str(tmp_path / "m" / "ckpt.pt"))
     assert all(getattr(config, k) is True for k in ISSUE15) and config.canon == "face_front_xy"
 
