@@ -168,14 +168,15 @@ class TemporalConv(nn.Module):
 
     causal=True pads k-1 frames at the start (output frame t sees frames t-k+1..t, as the official
     decoder's post-convolution); otherwise (k-1)/2 frames on each side (k odd). (B, L, Cin) -> (B, L, Cout).
+    groups=C_in=C_out: one k-tap filter per channel (depthwise).
     """
 
-    def __init__(self, c_in: int, c_out: int, kernel: int, causal: bool):
+    def __init__(self, c_in: int, c_out: int, kernel: int, causal: bool, groups: int = 1):
         super().__init__()
         if kernel < 1 or (not causal and kernel % 2 == 0):
             raise ValueError(f"layers.TemporalConv: kernel must be >= 1 (odd unless causal), got {kernel}")
         self.pad = (kernel - 1, 0) if causal else ((kernel - 1) // 2, (kernel - 1) // 2)
-        self.conv = nn.Conv1d(c_in, c_out, kernel)
+        self.conv = nn.Conv1d(c_in, c_out, kernel, groups=groups)
 
     def forward(self, x: Tensor) -> Tensor:
         y = x.transpose(1, 2)  # (B, L, C) -> (B, C, L)

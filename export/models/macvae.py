@@ -15,7 +15,12 @@ Output time f (the model's output, f = t - l_p): [T (l_t) | S_c (l_c) | zeros].
   seam_offset the conv's output is a residual added to the last S_p frame (the canonical anchor), so a
   zero residual continues exactly where S_p ends.
 - Postprocessor: one conv (kernel 5 frames x 315) over [S_p, T~, S_c~, last frame repeated] in
-  window time; the S_p part is dropped from the output.
+  window time; the S_p part is dropped from the output. With post_residual (needs seam_offset) it is
+  one 5-tap filter per channel over the residuals [S_p - anchor, T~ - anchor, ...], and the anchor is
+  added after it. The full 315x315 conv let decoder and postprocessor agree on a private basis: the
+  issue #15 runs' decoder emitted a near-constant residual of mean |0.32| per channel (the targets':
+  0.011) that the conv mapped back, except at the seam, where the conv also sees the real S_p frames:
+  a 39 cm step before the conv, 6-8 cm after it, and a frozen motion behind it.
 """
 
 from __future__ import annotations
@@ -47,6 +52,7 @@ class MACVAEConfig(ModelConfig):
     # issue #15 flags (defaults = the behaviour before them, so older checkpoints and manifests load as they were;
     # the train command's defaults are the measured choices, docs in export/training/train.py)
     seam_offset: bool = False    # decode [T, S_c] as residuals on the last S_p frame (a structural seam)
+    post_residual: bool = False  # postprocessor: per-channel smoothing of the residuals (needs seam_offset)
     prior_loss: bool = False     # training also decodes from a PRIOR sample: reconstruction + seam terms on it
     foot_contact: bool = False   # training: foot velocity ~ 0 where the real foot is planted
     accel_matched: bool = False  # training: acceleration L1 against the real one in m/s^2 (not the official m/frame^2 smoothness)
@@ -59,6 +65,8 @@ class MACVAEConfig(ModelConfig):
         bad = super().problem()
         if bad:
             return bad
+        if self.post_residual and not self.seam_offset:
+            return "post_residual needs seam_offset (it smooths residuals on the last S_p frame)"
         if self.canon not in CANONS:
             return f"canon must be one of {CANONS}, got {self.canon!r}"
         if not (self.prevnet_frames == "all" or (isinstance(self.prevnet_frames, int)
@@ -102,11 +110,15 @@ class MACVAE(nn.Module):
         self.decoder = L.Decoder(c.dec_layers, d, c.n_heads, c.ff, c.dropout, c.activation)
         self.dec_out = L.TemporalConv(d, c.frame_dim, c.conv_kernel, causal=True)
         # postprocessor: starts as the identity (centre tap = I), learns the seam smoothing
-        self.post = L.TemporalConv(c.frame_dim, c.frame_dim, c.post_kernel, causal=False)
+        fd, k = c.frame_dim, c.post_kernel
+        self.post = L.TemporalConv(fd, fd, k, causal=False, groups=fd if c.post_residual else 1)
         with torch.no_grad():
             self.post.conv.weight.zero_()
             self.post.conv.bias.zero_()
-            self.post.conv.weight[:, :, c.post_kernel // 2] = torch.eye(c.frame_dim)
+            if c.post_residual:
+                self.post.conv.weight[:, 0, k // 2] = 1.0  # (315, 1, k): one filter per channel
+            else:
+                self.post.conv.weight[:, :, k // 2] = torch.eye(fd)
 
     # ----- pieces -------------------------------------------------------------------------------
     def posterior(self, window: Tensor, prev_len: Tensor, trans_len: Tensor, curr_len: Tensor,
@@ -188,15 +200,19 @@ class MACVAE(nn.Module):
         self_mask = L.padding_mask(valid, w) + L.causal_mask(f)
         h = self.decoder(queries, memory, self_mask, L.padding_mask(valid, w))
         out = self.dec_out(h)  # (B, W, 315) output time
-        if c.seam_offset:
-            out = out + self.anchor_frame(prev, prev_len)[:, None, :]  # (B, 315) -> (B, 1, 315) broadcast over W
+        anchor = self.anchor_frame(prev, prev_len)[:, None, :] if c.seam_offset else None  # (B, 1, 315)
+        if c.seam_offset and not c.post_residual:
+            out = out + anchor  # broadcast over W
         # postprocessor over [S_p, T~, S_c~, last generated frame repeated] in window time
         t = f
         src = (t - prev_len[:, None]).clamp(min=0)
         src = torch.minimum(src, (n - 1).clamp(min=0))  # (B, W)
         gen_w = torch.gather(out, 1, src[..., None].expand(b, w, fd))  # (B, W, 315)
-        seq = torch.where((t < prev_len[:, None])[..., None], prev, gen_w)
+        base = prev - anchor if c.post_residual else prev  # post_residual: S_p as residuals too
+        seq = torch.where((t < prev_len[:, None])[..., None], base, gen_w)
         smooth = self.post(seq)  # (B, W, 315) window time
+        if c.post_residual:
+            smooth = smooth + anchor
         back = (f + prev_len[:, None]).clamp(max=w - 1)  # output f <- window t = f + l_p
         motion = torch.gather(smooth, 1, back[..., None].expand(b, w, fd))
         return motion * valid[..., None].to(motion.dtype)

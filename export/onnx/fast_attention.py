@@ -107,8 +107,9 @@ class FastMACVAE(_FastForm, MACVAE):
             x = layer.norm2(x + folded_cross_attention(layer.cross_attn, x, mem, log_count))
             x = _ff(layer, x)
         out = self.dec_out(self.decoder.norm(x))  # (B, L, 315) output time
-        if c.seam_offset:
-            out = out + self.anchor_frame(prev, prev_len)[:, None, :]  # residual on the last S_p frame
+        anchor = self.anchor_frame(prev, prev_len)[:, None, :] if c.seam_offset else None  # (B, 1, 315)
+        if c.seam_offset and not c.post_residual:
+            out = out + anchor  # residual on the last S_p frame
         # postprocessor on output frames 0..L-1, i.e. window time prev_len + f, with its reach r:
         # seq_padded[t] = seq[clamp(t, 0, W-1)] (replicate), seq[t] = prev[t] (t < prev_len) or
         # out[min(t - prev_len, n-1)]; exact when prev_len + n <= W.
@@ -116,11 +117,13 @@ class FastMACVAE(_FastForm, MACVAE):
         r = (k - 1) // 2
         u = torch.arange(-r, lg + r, device=prev.device)[None, :] + prev_len[:, None]  # (B, L+2r) window t
         t = u.clamp(min=0, max=w - 1)
-        from_prev = torch.gather(prev, 1, t[..., None].expand(b, lg + 2 * r, fd))
+        from_prev = torch.gather(prev - anchor if c.post_residual else prev, 1, t[..., None].expand(b, lg + 2 * r, fd))
         src = torch.minimum((t - prev_len[:, None]).clamp(min=0), (n[:, None] - 1).clamp(min=0)).clamp(max=lg - 1)
         from_out = torch.gather(out, 1, src[..., None].expand(b, lg + 2 * r, fd))
         seq = torch.where((t < prev_len[:, None])[..., None], from_prev, from_out)  # (B, L+2r, 315)
         smooth = self.post.conv(seq.transpose(1, 2)).transpose(1, 2)  # valid conv -> (B, L, 315)
+        if c.post_residual:
+            smooth = smooth + anchor
         motion = smooth * valid[..., None].to(smooth.dtype)
         return F.pad(motion, (0, 0, 0, w - lg))  # (B, W, 315)
 

@@ -250,7 +250,7 @@ def make_config(args, labels: list[str], styles: list[str]):
     pf = args.prevnet_frames
     return MACVAEConfig(**common, canon=args.canon, shared_latent=args.shared_latent,
                         prevnet_frames=pf if pf == "all" else int(pf), seam_offset=args.seam_offset,
-                        prior_loss=args.prior_loss, foot_contact=args.foot_contact,
+                        post_residual=args.post_residual and args.seam_offset, prior_loss=args.prior_loss, foot_contact=args.foot_contact,
                         accel_matched=args.accel_matched, kl_ramp=args.kl_ramp)
 
 
@@ -275,6 +275,8 @@ def main(argv=None) -> None:
                     help="face_front_xy (default, issue #15): face-front keeping the absolute height")
     flag = argparse.BooleanOptionalAction
     ap.add_argument("--seam-offset", action=flag, default=True, help="MACVAE: decode residuals on the last S_p frame")
+    ap.add_argument("--post-residual", action=flag, default=True,
+                    help="MACVAE: the postprocessor smooths residuals per channel (needs --seam-offset)")
     ap.add_argument("--prior-loss", action=flag, default=True, help="MACVAE: reconstruction + seam terms on a prior decode")
     ap.add_argument("--foot-contact", action=flag, default=True, help="foot velocity ~ 0 where the real foot is planted")
     ap.add_argument("--accel-matched", action=flag, default=True, help="MACVAE: acceleration L1 vs the real one, m/s^2")

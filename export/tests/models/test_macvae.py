@@ -180,6 +180,34 @@ def test_seam_offset_zero_residual_reproduces_the_last_prev_frame():
     assert out2[0, 0].abs().max() < 1e-5  # without the flag the same weights give zeros, not the anchor
 
 
+def test_post_residual_holds_the_anchor_and_cannot_mix_channels():
+    """post_residual: a zero residual still gives the last S_p frame (through the postprocessor, which
+    also sees the S_p frames as residuals), and the postprocessor filters each channel on its own, so
+    no decoder output can be carried into another channel (the private basis of the 315x315 conv)."""
+    m = tiny(seam_offset=True, post_residual=True)
+    assert m.post.conv.weight.shape[1] == 1  # (315, 1, k): depthwise
+    with torch.no_grad():
+        m.dec_out.conv.weight.zero_()
+        m.dec_out.conv.bias.zero_()
+        m.post.conv.weight.add_(torch.randn(m.post.conv.weight.shape, generator=torch.Generator().manual_seed(1)) * 0.1)
+    prev, lp, lt, lc, act, st, zp, zc = inputs()
+    with torch.no_grad():
+        m.post.conv.weight[:, 0, :] /= m.post.conv.weight[:, 0, :].sum(-1, keepdim=True)  # taps sum to 1
+    out = m.generate(prev, lp, lt, lc, act, st, zp, zc)
+    for i in range(3):
+        n = int(lt[i] + lc[i])
+        anchor = MACVAE.anchor_frame(prev[i:i + 1], lp[i:i + 1])[0]
+        # beyond the kernel's reach into S_p every generated frame is the anchor exactly
+        assert torch.allclose(out[i, 2:n], anchor.expand(n - 2, -1), atol=1e-5)
+    with torch.no_grad():
+        m.dec_out.conv.bias[5] = 0.3  # a residual on channel 5 only
+    out2 = m.generate(prev, lp, lt, lc, act, st, zp, zc)
+    changed = (out2 - out).abs().amax(dim=(0, 1)) > 1e-6
+    assert changed[5] and int(changed.sum()) == 1
+    with pytest.raises(ValueError, match="post_residual needs seam_offset"):
+        MACVAEConfig(labels=("a",), post_residual=True)
+
+
 def test_issue15_flags_round_trip_and_old_configs_load_with_old_behaviour():
     c = MACVAEConfig(labels=("a", "b"), seam_offset=True, prior_loss=True, foot_contact=True,
                      accel_matched=True, kl_ramp=True, canon="face_front_xy")

@@ -32,6 +32,7 @@ def _max_diff(model, fast, seeds=range(4), batches=(1, 4)) -> float:
 @pytest.mark.parametrize("variant", [
     {}, {"shared_latent": True}, {"layered_pe": False}, {"prevnet_frames": "all"},
     {"n_heads": 2, "use_style": False}, {"post_kernel": 3, "conv_kernel": 3},
+    {"seam_offset": True}, {"seam_offset": True, "post_residual": True},
 ])
 def test_macvae_torch_equal(variant):
     torch.manual_seed(0)
