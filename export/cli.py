@@ -65,6 +65,10 @@ PIPELINE: list[tuple[str, list[Command]]] = [
                 "tests/fixtures/official*: a tiny official-layout model converted, and one step"),
         Command("official synthetic", "export.official.synthetic",
                 "a random checkpoint and release checkout in the official layout"),
+        Command("official variants", "export.official.variants",
+                "fp16-weight and int8 variants of a converted model, and their deviation from fp32"),
+        Command("official bench", "export.official.bench",
+                "native (onnxruntime Python) step time of converted official models"),
     ]),
 ]
 COMMANDS: dict[str, Command] = {c.name: c for _, group in PIPELINE for c in group}

@@ -3,6 +3,7 @@
     python -m export official convert --ckpt last.pkl --release <MultiAct_RELEASE> --out <folder>
         [--smplh SMPLH_MALE.npz] [--body public/models/body.bin]
         [--infer-shapes --nhead N]   (reduced synthetic checkpoints only)
+        [--form fast|plain]          (default fast: export/official/fast.py; plain: the whole window)
 
 Writes <folder>/macvae.onnx, <folder>/manifest.json (docs/contracts.md) and, when the checkout
 has one, <folder>/LICENSE-MultiAct.txt. Checks the ONNX graph against the replica's official-style
@@ -22,11 +23,13 @@ import numpy as np
 import torch
 
 from export.official import babel, checkpoint, manifest, onnx_export, rotation
+from export.official.fast import FastMacvaeWrapper
 from export.official.reference import reference_motion
 from export.official.replica import CVAE, NUM_JOINTS, OfficialConfig
 from export.official.wrapper import MacvaeWrapper
 
 ONNX_NAME = "macvae.onnx"
+FORMS = {"fast": FastMacvaeWrapper, "plain": MacvaeWrapper}
 
 
 def check_parity(cvae: CVAE, label_ids: list[int], onnx_path: Path, batch: int, seed: int) -> float:
@@ -64,7 +67,9 @@ def body_entry(path: Path | None, out: Path) -> dict | None:
 
 
 def convert(ckpt: Path, release: Path, out: Path, smplh: Path | None = None, body: Path | None = None,
-            infer_shapes: bool = False, nhead: int = 4, tol: float = 1e-4, log=print) -> dict:
+            infer_shapes: bool = False, nhead: int = 4, tol: float = 1e-4, log=print, form: str = "fast") -> dict:
+    if form not in FORMS:
+        raise ValueError(f"convert: form {form!r} is not one of {sorted(FORMS)}")
     t0 = time.time()
     rel = babel.read_release(release)
     cfg = None if infer_shapes else OfficialConfig(num_labels=len(rel.label_map))
@@ -73,10 +78,10 @@ def convert(ckpt: Path, release: Path, out: Path, smplh: Path | None = None, bod
     log(f"convert: loaded {info['tensors']} tensors from {ckpt} ({cfg}); "
         f"decoder.pos_enc.pe vs formula max |diff| = {info['pe_max_abs_diff']:.3g}")
     out.mkdir(parents=True, exist_ok=True)
-    wrapper = MacvaeWrapper(cvae, rel.used_ids)
+    wrapper = FORMS[form](cvae, rel.used_ids)
     onnx_path = onnx_export.export(wrapper, out / ONNX_NAME)
-    log(f"convert: wrote {onnx_path} ({onnx_path.stat().st_size} bytes) in {time.time() - t0:.1f} s")
-    parity = {f"batch{b}": check_parity(cvae, rel.used_ids, onnx_path, b, seed=b) for b in (1, 2)}
+    log(f"convert: wrote {onnx_path} ({form} form, {onnx_path.stat().st_size} bytes) in {time.time() - t0:.1f} s")
+    parity = {f"batch{b}": check_parity(cvae, rel.used_ids, onnx_path, b, seed=b) for b in (1, 2, 3)}
     log(f"convert: onnxruntime vs replica max |diff|: {parity}")
     bad = {k: v for k, v in parity.items() if not v <= tol}
     if bad:
@@ -89,7 +94,7 @@ def convert(ckpt: Path, release: Path, out: Path, smplh: Path | None = None, bod
     else:
         translation, source = manifest.ESTIMATED_TRANSLATION, "estimate (no --smplh given)"
     doc = manifest.build(rel, cfg, onnx_path, lengths, fallback, translation, source,
-                         {**parity, "tolerance": tol}, body_entry(body, out))
+                         {**parity, "tolerance": tol, "form": form}, body_entry(body, out))
     (out / "manifest.json").write_text(json.dumps(doc, indent=1))
     lic = Path(release) / "LICENSE"
     if lic.is_file():
@@ -109,8 +114,11 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--infer-shapes", action="store_true", help="take widths/depths from the checkpoint (tests)")
     ap.add_argument("--nhead", type=int, default=4, help="attention heads with --infer-shapes (official: 4)")
     ap.add_argument("--tol", type=float, default=1e-4)
+    ap.add_argument("--form", choices=sorted(FORMS), default="fast",
+                    help="fast: decoder on the generated frames, two-vector cross-attention (default); plain: whole window")
     args = ap.parse_args(argv)
     try:
-        convert(args.ckpt, args.release, args.out, args.smplh, args.body, args.infer_shapes, args.nhead, args.tol)
+        convert(args.ckpt, args.release, args.out, args.smplh, args.body, args.infer_shapes, args.nhead, args.tol,
+                form=args.form)
     except (checkpoint.CheckpointError, babel.ReleaseError, ValueError) as e:
         sys.exit(str(e))

@@ -27,7 +27,7 @@ INPUT_NAMES = ["prev", "prev_len", "trans_len", "curr_len", "action", "style", "
 OUTPUT_NAMES = ["motion"]
 
 
-def _gather_frames(x: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
+def gather_frames(x: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
     """x [B, T, C], index [B, K] int64 (clamped to [0, T-1]) -> x[b, index[b, k]] [B, K, C]."""
     index = torch.clamp(index, 0, x.shape[1] - 1)
     return torch.gather(x, 1, index.unsqueeze(-1).expand(-1, -1, x.shape[2]))
@@ -68,7 +68,7 @@ class MacvaeWrapper(nn.Module):
         trans = torch.where(in_prev, prev[..., NUM_JOINTS * 6:], torch.zeros_like(prev[..., :3]))
         # 2. PrevNet / CurrNet and the reparameterisation
         s1_index = prev_len.unsqueeze(1) - self.k + torch.arange(self.k).unsqueeze(0)  # [B, K]
-        s1_end = _gather_frames(torch.cat((param, trans), dim=2), s1_index).reshape(b, -1)  # [B, K*159]
+        s1_end = gather_frames(torch.cat((param, trans), dim=2), s1_index).reshape(b, -1)  # [B, K*159]
         tr_row = torch.full_like(action, self.num_labels)
         mu_p = self.mean_rows[tr_row] + self.pre_coder1(s1_end)  # [B, d]
         logvar_p = self.logvar_rows[tr_row] + self.pre_coder2(s1_end)
@@ -85,12 +85,12 @@ class MacvaeWrapper(nn.Module):
         # 4. postprocessor window: S_p and the tail from the input, [T, S_c] from the decoder
         s1_6d = rotation.matrix_to_rot6d_rows(rotation.axis_angle_to_matrix(param.reshape(b, w, NUM_JOINTS, 3)))
         from_input = torch.cat((s1_6d.reshape(b, w, NUM_JOINTS * 6), trans), dim=2)  # [B, W, 315]
-        shifted = _gather_frames(dec, t - prev_len.unsqueeze(1))  # dec[t - prev_len]
+        shifted = gather_frames(dec, t - prev_len.unsqueeze(1))  # dec[t - prev_len]
         rel = t - prev_len.unsqueeze(1)
         in_new = ((rel >= 0) & (rel < gen_len.unsqueeze(1))).unsqueeze(-1)  # [B, W, 1]
         window = time_conv(self.post, replicate_time(torch.where(in_new, shifted, from_input), 2, 2))
         # 5. [T, S_c] to the front, official 6D (columns) -> ours (rows)
-        out = _gather_frames(window, t + prev_len.unsqueeze(1))  # [B, W, 315]
+        out = gather_frames(window, t + prev_len.unsqueeze(1))  # [B, W, 315]
         rot = rotation.official_rot6d_to_matrix(out[..., : NUM_JOINTS * 6].reshape(b, w, NUM_JOINTS, 6))
         motion = torch.cat((rotation.matrix_to_rot6d_rows(rot).reshape(b, w, NUM_JOINTS * 6), out[..., -3:]), dim=2)
         motion = motion * in_gen.unsqueeze(-1).to(motion.dtype)
