@@ -90,11 +90,16 @@ export async function startServer(dir) {
   };
 }
 
-/** Headless Chromium with a fresh profile directory (removed by close()). */
-export async function launchBrowser(viewport = { width: 1000, height: 720 }) {
+/**
+ * Headless Chromium with a fresh profile directory (removed by close()). Service workers are
+ * blocked unless `serviceWorkers: 'allow'`: the page's worker (src/serviceWorker.ts) serves later
+ * pages from its cache, where page.route() cannot see their requests; tests/e2e/offline.test.mjs
+ * is the one that allows it.
+ */
+export async function launchBrowser(viewport = { width: 1000, height: 720 }, { serviceWorkers = 'block' } = {}) {
   const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'multiact-e2e-'));
   const context = await chromium.launchPersistentContext(userDataDir, {
-    executablePath: CHROMIUM, headless: true, args: CHROMIUM_ARGS, viewport, deviceScaleFactor: 1,
+    executablePath: CHROMIUM, headless: true, args: CHROMIUM_ARGS, viewport, deviceScaleFactor: 1, serviceWorkers,
   });
   return {
     context,
