@@ -72,7 +72,8 @@ async function openBench(browser, url) {
 
 /**
  * cfg: { url (server with /bench/, /ort/, /files/ roots), manifest, files {"<kind>.<variant>": url},
- *        plans: [[{key, batch, threads}]...] one page per plan, reps, warmup }.
+ *        plans: [[{key, batch, threads}]...] one page per plan, reps, warmup, model?, lengths? }
+ *   (model, lengths: as bench/page/bench.mjs).
  */
 export async function benchChromium(browser, cfg, log = () => {}) {
   const out = { rows: [], notes: [], env: null, wasm_peak: null, memory_bytes: null, webgpu: null };
@@ -80,7 +81,7 @@ export async function benchChromium(browser, cfg, log = () => {}) {
     log(`chromium plan: ${plan.map((p) => `${p.key}/b${p.batch}/t${p.threads}`).join(' ')}`);
     const page = await openBench(browser, cfg.url);
     try {
-      const res = await page.evaluate((c) => window.runBench(c), { manifest: cfg.manifest, files: cfg.files, plan, reps: cfg.reps, warmup: cfg.warmup });
+      const res = await page.evaluate((c) => window.runBench(c), { manifest: cfg.manifest, files: cfg.files, plan, reps: cfg.reps, warmup: cfg.warmup, model: cfg.model, lengths: cfg.lengths });
       out.rows.push(...res.rows);
       out.notes.push(...res.notes);
       out.env = res.env;
@@ -102,7 +103,7 @@ export async function benchWebgpu(browser, cfg, runtime) {
   const page = await openBench(browser, cfg.url);
   try {
     const files = Object.fromEntries(Object.entries(cfg.files).filter(([k]) => cfg.webgpuKeys.includes(k)));
-    const res = await page.evaluate((c) => window.runWebgpu(c), { manifest: cfg.manifest, files, batches: cfg.batches, reps: cfg.reps, warmup: cfg.warmup });
+    const res = await page.evaluate((c) => window.runWebgpu(c), { manifest: cfg.manifest, files, batches: cfg.batches, reps: cfg.reps, warmup: cfg.warmup, model: cfg.model, lengths: cfg.lengths, checkVsWasm: cfg.checkVsWasm });
     res.rows = res.rows.map((r) => ({ ...r, runtime }));
     return res;
   } catch (e) {

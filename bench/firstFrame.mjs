@@ -10,6 +10,8 @@
  *    performance.now() then (ms since the navigation started), plus the app's own step/load times.
  * Repeated `runs` times; returns { median_ms, min_ms, max_ms, runs, link, detail } or
  * { value: null, reason } where the app cannot generate.
+ * Also: warmVisits (first and later visits with the service worker's cache) and twentyChips (a
+ * 20-chip link until all are generated).
  */
 import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
@@ -45,29 +47,105 @@ export function distBytes(dir) {
   return acc;
 }
 
+/** A share link of `n` chips made as a user does (drag palette chips, wait until generated). */
+export async function makeLink(browserCtxFactory, url, n) {
+  const ctx = await browserCtxFactory();
+  const page = await ctx.newPage();
+  try {
+    await page.goto(url);
+    await appReady(page, 60e3);
+    const gen = await page.evaluate(() => window.__multiact.genStatus());
+    if (gen.kind === 'error') return { reason: `the app reports an error: ${gen.text}` };
+    const labels = await page.$$eval('.palette-chip', (els) => els.map((e) => e.dataset.label));
+    if (labels.length < Math.min(n, 3)) return { reason: `the palette has ${labels.length} labels` };
+    for (let i = 0; i < n; i++) await dragChip(page, labels[i % labels.length]);
+    await waitGenerated(page, n, 600e3);
+    const link = await page.evaluate(() => window.__multiact.shareUrl());
+    return { hash: link.slice(link.indexOf('#')) };
+  } catch (e) {
+    return { reason: `could not make a ${n}-chip link on the built app: ${e.message.slice(0, 300)}` };
+  } finally {
+    await ctx.close();
+  }
+}
+
+/**
+ * One visit of `url` in `page`: navigation to the first generated frame on screen (until: 'first'),
+ * or to every chip generated (until: n, a number). Returns ms since the navigation started, the
+ * page's and the worker's marks, the status timeline and the resources fetched.
+ */
+export async function timeVisit(page, url, until = 'first') {
+  await page.addInitScript(() => {
+    if (window.__benchTimeline) return;
+    const tl = (window.__benchTimeline = []);
+    let last = '';
+    const id = setInterval(() => {
+      const m = window.__multiact;
+      if (!m) return;
+      const g = m.genStatus();
+      const s = `${g.kind}: ${g.text}`;
+      if (s !== last) { tl.push([Math.round(performance.now()), s]); last = s; }
+      if (m.idle() && m.numFrames() > 0) clearInterval(id);
+    }, 10);
+  });
+  await page.goto(url, { waitUntil: 'commit' });
+  const r = await page.evaluate(async (n) => {
+    const done = () => {
+      const m = window.__multiact;
+      if (!m) return false;
+      if (n === 'first') return m.numFrames() > 0;
+      return m.timeline().segments.length === n && m.idle();
+    };
+    while (!done()) await new Promise((res) => setTimeout(res, 5));
+    await new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(res)));
+    const t = performance.now();
+    const nav = performance.getEntriesByType('navigation')[0];
+    const res = performance.getEntriesByType('resource').map((e) => [e.name.split('/').pop(), Math.round(e.startTime), Math.round(e.responseEnd)]);
+    const marks = performance.getEntriesByType('mark').map((e) => [e.name, Math.round(e.startTime)]).sort((a, b) => a[1] - b[1]);
+    const mk = Object.fromEntries(marks);
+    return {
+      ms: t, marks, load_event_ms: nav?.loadEventEnd ?? null, step_times_ms: window.__multiact.app.stepTimes ?? null,
+      status_timeline: window.__benchTimeline, resources: res, controlled: !!navigator.serviceWorker?.controller,
+      // the WASM runtime's start in the worker (fetch + compile + instantiate of the 14 MB module)
+      runtime_start_ms: mk['worker:runtime'] !== undefined && mk['worker:start'] !== undefined ? mk['worker:runtime'] - mk['worker:start'] : null,
+      models_fetch_ms: mk['worker:fetched'] !== undefined && mk['worker:load'] !== undefined ? mk['worker:fetched'] - mk['worker:load'] : null,
+    };
+  }, until);
+  return r;
+}
+
+/** Lets the page finish its work (the rest of the chain, the viewer's full-quality pass) before the
+ *  context closes or navigates: GPU-process work left queued would otherwise delay the next run. */
+async function settle(page) {
+  await page.evaluate(async () => {
+    const t0 = performance.now();
+    while (!window.__multiact.idle() && performance.now() - t0 < 60e3) await new Promise((res) => setTimeout(res, 20));
+    for (let i = 0; i < 12; i++) await new Promise((res) => requestAnimationFrame(res));
+  }).catch(() => {});
+}
+
+/** Until the page's service worker is active and controls it (or `ms` passed): true if it does. */
+async function swControls(page, ms = 60e3) {
+  return page.evaluate(async (limit) => {
+    const t0 = performance.now();
+    if (!navigator.serviceWorker) return false;
+    await Promise.race([navigator.serviceWorker.ready, new Promise((r) => setTimeout(r, limit))]);
+    while (!navigator.serviceWorker.controller && performance.now() - t0 < limit) await new Promise((r) => setTimeout(r, 50));
+    return !!navigator.serviceWorker.controller;
+  }, ms);
+}
+
+export function stats(values) {
+  const t = [...values].sort((a, b) => a - b);
+  if (!t.length) return null;
+  const med = t.length % 2 ? t[t.length >> 1] : (t[t.length / 2 - 1] + t[t.length / 2]) / 2;
+  return { median_ms: med, min_ms: t[0], max_ms: t[t.length - 1], runs: t.length, values_ms: values.map((v) => Math.round(v)) };
+}
+
 export async function firstFrame(browserCtxFactory, url, { runs = 3, log = () => {} } = {}) {
   // 1. a share link with three chips
-  let link;
-  {
-    const ctx = await browserCtxFactory();
-    const page = await ctx.newPage();
-    try {
-      await page.goto(url);
-      await appReady(page, 60e3);
-      const gen = await page.evaluate(() => window.__multiact.genStatus());
-      if (gen.kind === 'error') return { value: null, reason: `the app reports an error: ${gen.text}` };
-      const labels = await page.$$eval('.palette-chip', (els) => els.map((e) => e.dataset.label));
-      if (labels.length < 3) return { value: null, reason: `the palette has ${labels.length} labels` };
-      for (const l of labels.slice(0, 3)) await dragChip(page, l);
-      await waitGenerated(page, 3, 180e3);
-      link = await page.evaluate(() => window.__multiact.shareUrl());
-    } catch (e) {
-      return { value: null, reason: `could not make a three-chip link on the built app: ${e.message.slice(0, 300)}` };
-    } finally {
-      await ctx.close();
-    }
-  }
-  const hash = link.slice(link.indexOf('#'));
+  const { hash, reason } = await makeLink(browserCtxFactory, url, 3);
+  if (!hash) return { value: null, reason };
   log(`first frame: link ${hash.slice(0, 40)}...`);
   // 2. navigate to it in fresh contexts
   const times = [], detail = [];
@@ -75,38 +153,10 @@ export async function firstFrame(browserCtxFactory, url, { runs = 3, log = () =>
     const ctx = await browserCtxFactory();
     const page = await ctx.newPage();
     try {
-      // status transitions (ms since navigation), recorded from document start
-      await page.addInitScript(() => {
-        const tl = (window.__benchTimeline = []);
-        let last = '';
-        const id = setInterval(() => {
-          const m = window.__multiact;
-          if (!m) return;
-          const g = m.genStatus();
-          const s = `${g.kind}: ${g.text}`;
-          if (s !== last) { tl.push([Math.round(performance.now()), s]); last = s; }
-          if (m.idle() && m.numFrames() > 0) clearInterval(id);
-        }, 10);
-      });
-      await page.goto(url + hash, { waitUntil: 'commit' });
-      const r = await page.evaluate(async () => {
-        while (!(window.__multiact && window.__multiact.numFrames() > 0)) await new Promise((res) => setTimeout(res, 5));
-        await new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(res)));
-        const t = performance.now();
-        const nav = performance.getEntriesByType('navigation')[0];
-        const res = performance.getEntriesByType('resource').map((e) => [e.name.split('/').pop(), Math.round(e.startTime), Math.round(e.responseEnd)]);
-        const marks = performance.getEntriesByType('mark').map((e) => [e.name, Math.round(e.startTime)]).sort((a, b) => a[1] - b[1]);
-        return { ms: t, marks, load_event_ms: nav?.loadEventEnd ?? null, step_times_ms: window.__multiact.app.stepTimes ?? null, status_timeline: window.__benchTimeline, resources: res };
-      });
+      const r = await timeVisit(page, url + hash);
       times.push(r.ms);
       detail.push(r);
-      // Let the page finish its work (the rest of the chain, the viewer's full-quality pass) before the
-      // context closes: GPU-process work left queued would otherwise delay the next run's start.
-      await page.evaluate(async () => {
-        const t0 = performance.now();
-        while (!window.__multiact.idle() && performance.now() - t0 < 60e3) await new Promise((res) => setTimeout(res, 20));
-        for (let i = 0; i < 12; i++) await new Promise((res) => requestAnimationFrame(res));
-      }).catch(() => {});
+      await settle(page);
     } catch (e) {
       detail.push({ error: e.message.slice(0, 300) });
     } finally {
@@ -114,6 +164,101 @@ export async function firstFrame(browserCtxFactory, url, { runs = 3, log = () =>
     }
   }
   if (!times.length) return { value: null, reason: `no run reached a frame: ${JSON.stringify(detail).slice(0, 300)}` };
-  times.sort((a, b) => a - b);
-  return { median_ms: times[times.length >> 1], min_ms: times[0], max_ms: times[times.length - 1], runs: times.length, link: hash, detail };
+  return { ...stats(times), link: hash, detail };
+}
+
+/**
+ * First visit and later visits of a three-chip link, `runs` times, each in a fresh context with
+ * service workers allowed: visit 1 (cold: nothing cached), then, once the page's service worker
+ * controls it, visits 2 and 3 (warm: shell, WASM build and models from its cache; visit 3 shows
+ * whether the browser's code cache for the compiled WASM module came into play after visit 2).
+ * Returns { cold, warm (visit 2), warm3, runtime_start_ms {cold, warm, warm3}, detail }.
+ */
+export async function warmVisits(browserCtxFactory, url, { runs = 5, log = () => {} } = {}) {
+  const { hash, reason } = await makeLink(browserCtxFactory, url, 3);
+  if (!hash) return { value: null, reason };
+  const visits = [[], [], []], runtime = [[], [], []], detail = [];
+  for (let i = 0; i < runs; i++) {
+    const ctx = await browserCtxFactory();
+    const page = await ctx.newPage();
+    try {
+      const row = [];
+      for (let v = 0; v < 3; v++) {
+        if (v > 0 && !(await swControls(page))) throw new Error('the service worker did not take control');
+        if (v > 0) await page.goto('about:blank');
+        const r = await timeVisit(page, url + hash);
+        visits[v].push(r.ms);
+        if (r.runtime_start_ms !== null) runtime[v].push(r.runtime_start_ms);
+        row.push({ ms: Math.round(r.ms), controlled: r.controlled, runtime_start_ms: r.runtime_start_ms, models_fetch_ms: r.models_fetch_ms, marks: r.marks });
+        await settle(page);
+      }
+      log(`visits run ${i + 1}: ${row.map((x) => `${x.ms} ms (runtime ${x.runtime_start_ms} ms)`).join(', ')}`);
+      detail.push(row);
+    } catch (e) {
+      detail.push({ error: e.message.slice(0, 300) });
+    } finally {
+      await ctx.close();
+    }
+  }
+  let moduleStore = null;
+  {
+    const ctx = await browserCtxFactory();
+    const page = await ctx.newPage();
+    try {
+      await page.goto(url);
+      moduleStore = await probeModuleStore(page);
+    } catch (e) {
+      moduleStore = { stored: false, error: e.message.slice(0, 200) };
+    } finally {
+      await ctx.close();
+    }
+  }
+  return {
+    link: hash, module_in_indexeddb: moduleStore, cold: stats(visits[0]), warm: stats(visits[1]), warm3: stats(visits[2]),
+    runtime_start_ms: { cold: stats(runtime[0]), warm: stats(runtime[1]), warm3: stats(runtime[2]) }, detail,
+  };
+}
+
+/**
+ * Whether this browser can keep a compiled WebAssembly.Module itself (the other way to skip the
+ * compile on a second visit): structured-clones one into IndexedDB. Chromium refuses it (the
+ * serialisation was removed); then only the code cache of streaming compiles remains.
+ */
+export async function probeModuleStore(page) {
+  return page.evaluate(async () => {
+    // the smallest valid module: magic + version
+    const mod = await WebAssembly.compile(new Uint8Array([0, 97, 115, 109, 1, 0, 0, 0]));
+    try {
+      const db = await new Promise((res, rej) => { const r = indexedDB.open('bench-wasm-probe', 1); r.onupgradeneeded = () => r.result.createObjectStore('m'); r.onsuccess = () => res(r.result); r.onerror = () => rej(r.error); });
+      await new Promise((res, rej) => { const tx = db.transaction('m', 'readwrite'); tx.objectStore('m').put(mod, 'k'); tx.oncomplete = res; tx.onerror = () => rej(tx.error); tx.onabort = () => rej(tx.error); });
+      db.close();
+      return { stored: true };
+    } catch (e) {
+      return { stored: false, error: `${e.name}: ${e.message}` };
+    }
+  });
+}
+
+/** A 20-chip link, all generated, first visit (fresh context each run): ms from navigation. */
+export async function twentyChips(browserCtxFactory, url, { runs = 5, log = () => {} } = {}) {
+  const { hash, reason } = await makeLink(browserCtxFactory, url, 20);
+  if (!hash) return { value: null, reason };
+  log(`twenty chips: link ${hash.slice(0, 40)}...`);
+  const times = [], detail = [];
+  for (let i = 0; i < runs; i++) {
+    const ctx = await browserCtxFactory();
+    const page = await ctx.newPage();
+    try {
+      const r = await timeVisit(page, url + hash, 20);
+      times.push(r.ms);
+      detail.push({ ms: Math.round(r.ms), step_times_ms: r.step_times_ms, runtime_start_ms: r.runtime_start_ms });
+      await settle(page);
+    } catch (e) {
+      detail.push({ error: e.message.slice(0, 300) });
+    } finally {
+      await ctx.close();
+    }
+  }
+  if (!times.length) return { value: null, reason: `no run generated all 20: ${JSON.stringify(detail).slice(0, 300)}` };
+  return { ...stats(times), link: hash, detail };
 }

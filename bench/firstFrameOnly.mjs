@@ -1,28 +1,63 @@
 /**
- * Only the first-frame measurement of bench/run.mjs (vite build, COOP/COEP server, headless Chromium
- * with the bench's flags), printed as JSON: node bench/firstFrameOnly.mjs [--runs 3] [--out file.json]
+ * Only the page-load measurements of bench/run.mjs (vite build, COOP/COEP server, headless Chromium
+ * with the bench's flags):
+ *   node bench/firstFrameOnly.mjs [--runs 5] [--warm] [--twenty] [--out file.json] [--merge reports/bench.json]
+ * first visit of a 3-chip link (first_frame_ms); with --warm, first and later visits with the
+ * service worker's cache (first_frame_warm_ms); with --twenty, a 20-chip link until all are
+ * generated (twenty_chips_ms). --merge writes those keys into a bench.json (keeping the rest).
  */
 import fs from 'node:fs';
+import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { startServer, withBrowser } from './chromium.mjs';
-import { buildApp, firstFrame } from './firstFrame.mjs';
+import { buildApp, firstFrame, twentyChips, warmVisits } from './firstFrame.mjs';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const argv = process.argv.slice(2);
 const opt = (k, d) => (argv.includes(k) ? argv[argv.indexOf(k) + 1] : d);
+const runs = Number(opt('--runs', 5));
 const log = (m) => process.stderr.write(`[first-frame] ${m}\n`);
+const line = (name, r) => (r?.median_ms !== undefined ? `${name}: median ${r.median_ms.toFixed(0)} ms, min ${r.min_ms.toFixed(0)}, max ${r.max_ms.toFixed(0)} over ${r.runs} runs` : `${name}: ${JSON.stringify(r).slice(0, 300)}`);
 const built = buildApp(ROOT);
+const out = { loadavg_start: os.loadavg() };
 try {
   const server = await startServer({ roots: { '/': built } });
   try {
-    const r = await withBrowser((browser) => firstFrame(() => browser.newContext({ viewport: { width: 1280, height: 800 } }), server.url + '/', { runs: Number(opt('--runs', 3)), log }));
-    const s = JSON.stringify(r, null, 1);
-    if (opt('--out')) fs.writeFileSync(opt('--out'), s);
-    console.log(r.median_ms !== undefined ? `first frame: median ${r.median_ms.toFixed(0)} ms, min ${r.min_ms.toFixed(0)}, max ${r.max_ms.toFixed(0)} over ${r.runs} runs` : s);
+    await withBrowser(async (browser) => {
+      const ctx = () => browser.newContext({ viewport: { width: 1280, height: 800 } });
+      out.first_frame = await firstFrame(ctx, server.url + '/', { runs, log });
+      out.first_frame_ms = out.first_frame.median_ms ?? null;
+      console.log(line('first frame, first visit', out.first_frame));
+      if (argv.includes('--warm')) {
+        out.first_frame_warm = await warmVisits(ctx, server.url + '/', { runs, log });
+        out.first_frame_warm_ms = out.first_frame_warm.warm?.median_ms ?? null;
+        const w = out.first_frame_warm;
+        console.log(line('visit 1 (cold)', w.cold));
+        console.log(line('visit 2 (warm)', w.warm));
+        console.log(line('visit 3 (warm)', w.warm3));
+        for (const k of ['cold', 'warm', 'warm3']) console.log(line(`  WASM runtime start in the worker, ${k}`, w.runtime_start_ms?.[k]));
+        console.log(`  WebAssembly.Module into IndexedDB: ${JSON.stringify(w.module_in_indexeddb)}`);
+      }
+      if (argv.includes('--twenty')) {
+        out.twenty_chips = await twentyChips(ctx, server.url + '/', { runs, log });
+        out.twenty_chips_ms = out.twenty_chips.median_ms ?? null;
+        console.log(line('20-chip link, all generated', out.twenty_chips));
+      }
+    });
   } finally {
     await server.close();
   }
 } finally {
   fs.rmSync(built, { recursive: true, force: true });
+}
+out.loadavg_end = os.loadavg();
+if (opt('--out')) fs.writeFileSync(opt('--out'), JSON.stringify(out, null, 1));
+if (opt('--merge')) {
+  const p = path.resolve(ROOT, opt('--merge'));
+  const rep = fs.existsSync(p) ? JSON.parse(fs.readFileSync(p, 'utf8')) : {};
+  for (const [k, v] of Object.entries(out)) if (!k.startsWith('loadavg')) rep[k] = v;
+  rep.page_load_loadavg = { start: out.loadavg_start, end: out.loadavg_end };
+  fs.writeFileSync(p, JSON.stringify(rep, null, 1) + '\n');
+  log(`merged into ${path.relative(ROOT, p)}`);
 }

@@ -4,14 +4,15 @@
  * onnxruntime-web fixes its WASM thread count when its module first initialises, so each web
  * thread count runs in a process of its own:
  *   node bench/node.mjs --runtime web|native --threads N --job job.json   (prints JSON to stdout)
- * job.json: { manifest, files: {"<kind>.<variant>": path}, batches, reps, warmup }.
+ * job.json: { manifest, files: {"<kind>.<variant>": path}, batches, reps, warmup, model?, lengths? }
+ *   (model: the rows' model name, default the kind; lengths: the step, default the app's).
  * Output: { rows: [{runtime, model, variant, batch, threads, median_ms, min_ms, max_ms, reps}],
  *           notes, versions, max_rss_bytes }.
  */
 import fs from 'node:fs';
 import { spawnSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
-import { stepFeeds, timeInterleaved } from './page/step.mjs';
+import { stepFeeds, stepName, timeInterleaved } from './page/step.mjs';
 
 async function benchProcess(runtime, threads, job) {
   const rows = [], notes = [];
@@ -34,14 +35,14 @@ async function benchProcess(runtime, threads, job) {
       try {
         const c0 = performance.now();
         const session = await ort.InferenceSession.create(bytes, options);
-        items.push({ key, kind, variant: rest.join('.'), batch, create_ms: performance.now() - c0, session, feeds: stepFeeds(ort, job.manifest, kind, batch) });
+        items.push({ key, kind, variant: rest.join('.'), batch, create_ms: performance.now() - c0, session, feeds: stepFeeds(ort, job.manifest, kind, batch, 1, job.lengths ?? null) });
       } catch (e) {
         notes.push(`${name} ${key} b${batch} t${threads}: ${e.message}`);
       }
     }
   }
   const stats = await timeInterleaved(items, { reps: job.reps, warmup: job.warmup });
-  items.forEach((it, k) => rows.push({ runtime: name, model: it.kind, variant: it.variant, batch: it.batch, threads, ...stats[k], create_ms: it.create_ms }));
+  items.forEach((it, k) => rows.push({ runtime: name, model: job.model ?? it.kind, ...(job.lengths ? { step: stepName(job.lengths) } : {}), variant: it.variant, batch: it.batch, threads, ...stats[k], create_ms: it.create_ms }));
   for (const it of items) await it.session.release();
   const versions = { node: process.version, [runtime === 'web' ? 'onnxruntime-web' : 'onnxruntime-node']: ort.env?.versions?.[runtime === 'web' ? 'web' : 'node'] ?? null };
   return { rows, notes, versions, max_rss_bytes: process.resourceUsage().maxRSS * 1024 };

@@ -51,7 +51,17 @@ export function renderMarkdown(rep) {
     if (d) tgt(`MACVAE b1, Chromium, page default (${d.threads} threads), ${v}`, 30, d.median_ms);
     if (o) tgt(`MACVAE b1, Chromium, 1-thread WASM, ${v}`, 50, o.median_ms);
   }
-  tgt('first frame from a 3-chip share link (built app)', 1500, rep.first_frame_ms);
+  tgt('first frame from a 3-chip share link (built app), first visit', 1000, rep.first_frame_ms);
+  tgt('first frame from a 3-chip share link, second visit (service worker cache)', 600, rep.first_frame_warm_ms);
+  tgt('20-chip link, all generated, first visit', 2500, rep.twenty_chips_ms);
+  for (const step of rep.official?.steps ?? []) {
+    for (const v of ['fast', 'fast.fp16w', 'fast.int8', 'plain']) {
+      const c = find(rows, { runtime: 'ort-web-wasm-chromium', model: 'official', variant: v, step, threads: 1 });
+      const n = find(rows, { runtime: 'onnxruntime-python', model: 'official', variant: v, step, threads: 1 });
+      if (c) tgt(`official-size step ${step}, ${v}, 1-thread WASM in Chromium`, 150, c.median_ms);
+      if (n) tgt(`official-size step ${step}, ${v}, native (onnxruntime Python), 1 thread`, 50, n.median_ms);
+    }
+  }
   tgt('default models together (manifest files)', 10, rep.model_bytes?.total / 1e6, 'MB');
   if (rep.first_frame_ms === null || rep.first_frame_ms === undefined) L.push(`\nFirst frame not measured: ${rep.first_frame?.reason ?? 'skipped'}`);
   L.push('');

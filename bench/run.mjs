@@ -1,5 +1,6 @@
 /**
- * npm run bench [-- --models public/models] [--reps 20] [--warmup 3] [--quick] [--skip node,chromium,webgpu-swiftshader,first-frame,cpu,finish]
+ * npm run bench [-- --models public/models] [--reps 20] [--warmup 3] [--quick] [--runs 5]
+ *     [--skip node,chromium,webgpu-swiftshader,first-frame,warm,twenty,official,cpu,finish]
  *
  * One MACVAE step (batch 1 and 4) and one ACTOR step on: onnxruntime-web WASM in Node (1 and 2
  * threads), onnxruntime-node native (1 and 2), onnxruntime-web WASM in headless Chromium on our
@@ -11,6 +12,9 @@
  * (native sgemm, WASM SIMD128 mul+add), first frame of the built app from a share link, JS bundle
  * bytes, CPU time per frame of FK and the viewer's bone update, motion finishing per frame in Node and
  * in Chromium (bench/finish.mjs, on a 20-step timeline of the bundle), peak memory.
+ * First visit, warm visits (the service worker's cache) and a 20-chip link: first_frame_ms,
+ * first_frame_warm_ms, twenty_chips_ms (medians over --runs). The official-size model on a synthetic
+ * checkpoint (bench/official.mjs): rows with model "official" and a variant.
  * Prints a table, writes reports/bench.json (keeping its "python" key) and reports/bench.md.
  */
 import { spawnSync } from 'node:child_process';
@@ -20,7 +24,8 @@ import path from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
 import { benchNode } from './node.mjs';
 import { SWIFTSHADER_WEBGPU_ARGS, benchChromium, benchWebgpu, startServer, withBrowser } from './chromium.mjs';
-import { buildApp, distBytes, firstFrame } from './firstFrame.mjs';
+import { buildApp, distBytes, firstFrame, twentyChips, warmVisits } from './firstFrame.mjs';
+import { benchOfficial } from './official.mjs';
 import { measurePeak } from './wasm_peak/peak.mjs';
 import { renderMarkdown } from './report.mjs';
 
@@ -30,6 +35,7 @@ const opt = (k, d) => (argv.includes(k) ? argv[argv.indexOf(k) + 1] : d);
 const quick = argv.includes('--quick');
 const modelsDir = path.resolve(ROOT, opt('--models', 'public/models'));
 const reps = Number(opt('--reps', quick ? 5 : 20));
+const runs = Number(opt('--runs', quick ? 1 : 5));
 const warmup = Number(opt('--warmup', quick ? 1 : 3));
 const skip = new Set(opt('--skip', '').split(',').filter(Boolean));
 const reportPath = path.resolve(ROOT, opt('--report', 'reports/bench.json'));
@@ -123,9 +129,22 @@ if (!skip.has('chromium') || !skip.has('first-frame')) {
         out.bundle_bytes = distBytes(built);
         const server = await startServer({ roots: { '/': built } });
         try {
-          const r = await firstFrame(() => browser.newContext({ viewport: { width: 1280, height: 800 } }), server.url + '/', { runs: quick ? 1 : 3, log });
+          const ctx = () => browser.newContext({ viewport: { width: 1280, height: 800 } });
+          const r = await firstFrame(ctx, server.url + '/', { runs, log });
           out.first_frame_ms = r.median_ms ?? null;
           out.first_frame = r;
+          if (!skip.has('warm')) {
+            log('first and later visits (service worker cache) ...');
+            const w = await warmVisits(ctx, server.url + '/', { runs, log });
+            out.first_frame_warm_ms = w.warm?.median_ms ?? null;
+            out.first_frame_warm = w;
+          }
+          if (!skip.has('twenty')) {
+            log('20-chip link, first visit ...');
+            const t = await twentyChips(ctx, server.url + '/', { runs, log });
+            out.twenty_chips_ms = t.median_ms ?? null;
+            out.twenty_chips = t;
+          }
         } finally {
           await server.close();
         }
@@ -152,6 +171,18 @@ if (!skip.has('chromium') && !skip.has('webgpu-swiftshader')) {
       await server.close();
     }
   }, { extraArgs: SWIFTSHADER_WEBGPU_ARGS });
+}
+
+if (!skip.has('official')) {
+  try {
+    const res = await benchOfficial({ reps: Math.min(reps, 7), warmup: Math.min(warmup, 2), skip, log });
+    out.rows.push(...res.rows);
+    out.notes.push(...res.notes.map((n) => `official: ${n}`));
+    out.official = res.official;
+  } catch (e) {
+    out.official = null;
+    out.notes.push(`official: ${e.message.slice(0, 400)}`);
+  }
 }
 
 if (!skip.has('cpu')) {

@@ -4,9 +4,10 @@
  * the app's thread count, src/worker/wasmThreads.js, served at /src/worker/), WebGPU where an adapter exists,
  * and the WASM SIMD128 peak. runBench(cfg) -> { rows, notes, env, wasm_peak, memory }.
  * cfg: { manifest, files: {"<kind>.<variant>": url}, plan: [{key, batch, threads (a number or
- *        'default')}], reps, warmup }.
+ *        'default')}], reps, warmup, model? (the rows' model name, default the kind), lengths?
+ *        ({prev_len, trans_len, curr_len}: the step, default the app's; rows then carry `step`) }.
  */
-import { stepFeeds, timeInterleaved, timeRuns } from './step.mjs';
+import { stepFeeds, stepName, timeInterleaved, timeRuns } from './step.mjs';
 import { measurePeak } from '../wasm_peak/peak.mjs';
 import { wasmThreads } from '/src/worker/wasmThreads.js';
 
@@ -26,13 +27,18 @@ async function webgpuAdapter() {
   }
 }
 
-async function timeOne(ort, bytes, ep, manifest, kind, batch, reps, warmup) {
+async function timeOne(ort, bytes, ep, manifest, kind, batch, reps, warmup, lengths = null) {
   const s = await ort.InferenceSession.create(bytes, { executionProviders: [ep], graphOptimizationLevel: 'all' });
   try {
-    return await timeRuns(s, stepFeeds(ort, manifest, kind, batch), { reps, warmup });
+    return await timeRuns(s, stepFeeds(ort, manifest, kind, batch, 1, lengths), { reps, warmup });
   } finally {
     await s.release();
   }
+}
+
+/** The fields a row gets from cfg: its model name and, for a given step, the step's lengths. */
+function rowTags(cfg, kind) {
+  return { model: cfg.model ?? kind, ...(cfg.lengths ? { step: stepName(cfg.lengths) } : {}) };
 }
 
 export async function runBench(cfg) {
@@ -56,13 +62,13 @@ export async function runBench(cfg) {
     try {
       const c0 = performance.now();
       const session = await ort.InferenceSession.create(files[item.key].slice(), { executionProviders: ['wasm'], graphOptimizationLevel: 'all' });
-      items.push({ item, kind, variant: rest.join('.'), create_ms: performance.now() - c0, session, feeds: stepFeeds(ort, cfg.manifest, kind, item.batch) });
+      items.push({ item, kind, variant: rest.join('.'), create_ms: performance.now() - c0, session, feeds: stepFeeds(ort, cfg.manifest, kind, item.batch, 1, cfg.lengths) });
     } catch (e) {
       notes.push(`wasm ${item.key} b${item.batch} t${th}: ${e.message}`);
     }
   }
   const stats = await timeInterleaved(items, { reps: cfg.reps, warmup: cfg.warmup });
-  items.forEach((it, k) => rows.push({ runtime: 'ort-web-wasm-chromium', model: it.kind, variant: it.variant, batch: it.item.batch, threads: th, page_default: it.item.threads === 'default', ...stats[k], create_ms: it.create_ms }));
+  items.forEach((it, k) => rows.push({ runtime: 'ort-web-wasm-chromium', ...rowTags(cfg, it.kind), variant: it.variant, batch: it.item.batch, threads: th, page_default: it.item.threads === 'default', ...stats[k], create_ms: it.create_ms }));
   for (const it of items) await it.session.release();
   const wasm_peak = { simd128_muladd: await measurePeak(), relaxed_madd: await measurePeak({ fma: true }) };
   let memory = null;
@@ -74,7 +80,26 @@ export async function runBench(cfg) {
   return { rows, notes, env, wasm_peak, memory_bytes: memory, js_heap_bytes: performance.memory?.usedJSHeapSize ?? null };
 }
 
-/** WebGPU rows (a separate page load: the webgpu build of onnxruntime-web). */
+/** max |webgpu - wasm| of one step's output on the same feeds (a functional check of WebGPU). */
+async function webgpuVsWasm(ort, bytes, manifest, kind, batch, lengths) {
+  const feeds = stepFeeds(ort, manifest, kind, batch, 1, lengths);
+  const out = {};
+  for (const ep of ['webgpu', 'wasm']) {
+    const s = await ort.InferenceSession.create(bytes.slice(), { executionProviders: [ep], graphOptimizationLevel: 'all' });
+    try {
+      const r = await s.run(feeds);
+      out[ep] = r[s.outputNames[0]].data;
+    } finally {
+      await s.release();
+    }
+  }
+  let m = 0;
+  for (let i = 0; i < out.wasm.length; i++) m = Math.max(m, Math.abs(out.webgpu[i] - out.wasm[i]));
+  return m;
+}
+
+/** WebGPU rows (a separate page load: the webgpu build of onnxruntime-web); cfg.checkVsWasm adds
+ *  each row's max_abs_diff_vs_wasm. */
 export async function runWebgpu(cfg) {
   const rows = [], notes = [];
   const why = await webgpuAdapter();
@@ -86,8 +111,9 @@ export async function runWebgpu(cfg) {
     const bytes = await fetchBytes(url);
     for (const batch of cfg.batches) {
       try {
-        const r = await timeOne(ort, bytes.slice(), 'webgpu', cfg.manifest, kind, batch, cfg.reps, cfg.warmup);
-        rows.push({ runtime: 'ort-web-webgpu-chromium', model: kind, variant: rest.join('.'), batch, threads: 0, ...r });
+        const r = await timeOne(ort, bytes.slice(), 'webgpu', cfg.manifest, kind, batch, cfg.reps, cfg.warmup, cfg.lengths);
+        const check = cfg.checkVsWasm ? { max_abs_diff_vs_wasm: await webgpuVsWasm(ort, bytes, cfg.manifest, kind, batch, cfg.lengths) } : {};
+        rows.push({ runtime: 'ort-web-webgpu-chromium', ...rowTags(cfg, kind), variant: rest.join('.'), batch, threads: 0, ...r, ...check });
       } catch (e) {
         notes.push(`webgpu ${key} b${batch}: ${e.message}`);
       }

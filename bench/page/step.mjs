@@ -28,11 +28,19 @@ function normals(n, seed) {
   return out;
 }
 
-/** Feeds {name: ort.Tensor} for one step of `kind` at `batch`. */
-export function stepFeeds(ort, manifest, kind, batch, seed = 1) {
+/** "prev/trans/curr" of a step, e.g. "17/9/17" (the label bench rows carry). */
+export function stepName(L) {
+  return `${L.prev_len}/${L.trans_len}/${L.curr_len}`;
+}
+
+/**
+ * Feeds {name: ort.Tensor} for one step of `kind` at `batch`; `lengths` ({prev_len, trans_len,
+ * curr_len}) replaces the app's step (stepLengths) where given.
+ */
+export function stepFeeds(ort, manifest, kind, batch, seed = 1, lengths = null) {
   const e = entry(manifest, kind);
   const D = e.latent, W = manifest.window ?? 120, F = 315;
-  const L = stepLengths(manifest);
+  const L = { ...stepLengths(manifest), ...(lengths ?? {}) };
   const i64 = (v) => new ort.Tensor('int64', BigInt64Array.from({ length: batch }, () => BigInt(v)), [batch]);
   if (kind === 'actor') {
     return { action: i64(0), style: i64(0), length: i64(L.actor_len), z: new ort.Tensor('float32', normals(batch * D, seed), [batch, D]) };
