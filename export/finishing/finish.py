@@ -24,10 +24,12 @@ from .kernels import (FOOT_JOINTS, LEG_JOINTS, axis_angle_to_matrix_v, axis_angl
 FPS = 20.0
 # seams (inertialize.ts)
 SEAM_MIN_FRAMES, SEAM_MAX_FRAMES, SEAM_SETTLE_FRAMES = 6, 20, 3
+# a seam whose raw frames s .. s+K each move the joints (mean) at most this times the step s-2 -> s-1 is left alone
+SEAM_CONTINUOUS_RATIO = 1.2
 # contacts (contacts.ts): sole height above the ground estimate (m) and horizontal speed (m/s)
 CONTACT_ON_HEIGHT, CONTACT_OFF_HEIGHT = 0.05, 0.07
-CONTACT_ON_SPEED, CONTACT_OFF_SPEED = 0.25, 0.40
-LOCK_LEASH = 0.10
+CONTACT_ON_SPEED, CONTACT_OFF_SPEED = 0.50, 0.80
+LOCK_LEASH = 0.30
 # foot lock blend (frames)
 FOOT_BLEND_IN, FOOT_BLEND_OUT = 2, 5
 
@@ -73,6 +75,17 @@ def _steps(steps, T: int) -> list[tuple[int, float]]:
 def _quats(f: np.ndarray) -> np.ndarray:
     """The 52 rotation slots of a frame as unit quaternions (52, 4)."""
     return matrix_to_quat_v(rot6d_to_matrix(f[:312].reshape(52, 6)))
+
+
+def _continuous(tail, first: np.ndarray, rest: np.ndarray) -> bool:
+    """True when the seam is already continuous: each raw frame s .. s+K (`first`, (K+1, 315)) moves the
+    joints (mean over the 52) at most SEAM_CONTINUOUS_RATIO times the step s-2 -> s-1 of the shown
+    motion (tail (2, 315), seamed). False without two frames before (tail None)."""
+    if tail is None:
+        return False
+    _, p = forward_kinematics(np.concatenate([tail, first]), rest)  # (K+3, 52, 3)
+    move = np.linalg.norm(p[1:] - p[:-1], axis=-1).sum(-1) / 52  # (K+2,) mean joint move per frame step
+    return bool(np.all(move[1:] <= SEAM_CONTINUOUS_RATIO * move[0]))
 
 
 def _seam_params(prev2, prev1, anchor, nxt, k: int, n: int):
@@ -192,7 +205,7 @@ def finish_motion(frames: np.ndarray, rest_joints: np.ndarray, sole_y: float, st
         N = seam_frames(trans, n)
         has = st["has"]
         # 1. seams
-        if seams and has:
+        if seams and has and not _continuous(st["tail"] if st["tail_n"] == 2 else None, W[:settle_frames(n) + 1], rest):
             K = settle_frames(n)
             chans, span = _seam_params(st["tail"][0] if st["tail_n"] == 2 else None, st["tail"][1], W[K],
                                        W[K + 1] if K + 1 < n else None, K, N)

@@ -1,10 +1,11 @@
 """Constructed motions for finishing (the Python tests and tests/fixtures/finish.json, which the
 TypeScript asserts to 1e-5: tests/unit/core/finishParity.test.ts).
 
-The fixture motion, on the body asset's skeleton, three steps of 16 frames:
+The fixture motion, on the body asset's skeleton, four steps of 16 frames:
   step 0: knees bent, the body 4 cm under the floor and drifting 0.3 cm per frame (planted feet slide);
   step 1 (transition 8): a seam pop (4 cm sideways, the left shoulder turned 0.5 rad), then 6 cm under;
-  step 2 (transition 10): another pop and sway; the spine and arms move throughout.
+  step 2 (transition 10): another pop and sway; the spine and arms move throughout;
+  step 3 (transition 8): continues step 2 with no pop (an already continuous seam: left alone).
 """
 
 from __future__ import annotations
@@ -17,8 +18,8 @@ from ..body.asset import load_body
 from .finish import finish_body, finish_motion
 from .kernels import axis_angle_to_matrix, forward_kinematics
 
-STEPS = [(0, 0), (16, 8), (32, 10)]
-T = 48
+STEPS = [(0, 0), (16, 8), (32, 10), (48, 8)]
+T = 64
 
 
 def pose(bend: float = 0.0) -> np.ndarray:
@@ -51,7 +52,7 @@ def fixture_motion(rest: np.ndarray, sole_y: float) -> np.ndarray:
     frames = np.zeros((T, 315), np.float32)
     h = standing_height(pose(0.3), rest, sole_y)
     for t in range(T):
-        k = 0 if t < 16 else 1 if t < 32 else 2
+        k = 0 if t < 16 else 1 if t < 32 else 2  # step 3 (t >= 48) continues step 2
         aa = pose(0.3 + 0.03 * np.sin(t / 5))
         aa[3] += [0.05 * np.sin(t / 4), 0.0, 0.03 * np.cos(t / 6)]  # spine1
         aa[16, 2] = -0.2 + 0.1 * np.sin(t / 3) - (0.5 if k == 1 else 0.0)  # left shoulder, pops at seam 1

@@ -1,6 +1,6 @@
 """Motion finishing (export/finishing, the twin of src/core/finish) on constructed motions: a 5 cm pop
-becomes a smooth offset gone after N frames, a sliding planted foot stops, a body 5 cm under the floor
-is lifted onto it, a jump stays in the air; causality; the committed parity fixture regenerates."""
+becomes a smooth offset gone after N frames, a sliding planted foot stops (also at ACTOR's 0.4 m/s), an
+already continuous seam is left alone, a body 5 cm under the floor is lifted onto it, a jump stays in the air; causality; the committed parity fixture regenerates."""
 
 import json
 from types import SimpleNamespace
@@ -75,6 +75,34 @@ def test_sliding_planted_foot_stops_sliding(body):
     assert reports[0]["locked_frames"] == 40
 
 
+def test_foot_planted_while_the_body_skates_at_0_4_m_s_stops_sliding(body):
+    """ACTOR's first step: planted feet slide up to 2 cm per frame; the old 0.25 m/s threshold never locked them."""
+    rest, sole_y = body
+    bent = pose(0.35)
+    hb = standing_height(bent, rest, sole_y)
+    out, reports = finish_motion(motion(12, lambda t: bent, lambda t: [0.02 * t, 0.0, hb]), rest, sole_y, [(0, 0)])
+    _, P = forward_kinematics(out, rest)
+    for a in (7, 8):
+        assert np.max(np.linalg.norm(P[:, a, :2] - P[0, a, :2], axis=-1)) < 0.002
+    assert P[-1, 0, 0] - P[0, 0, 0] == pytest.approx(0.22, abs=1e-4)
+    assert reports[0]["locked_frames"] == 12 and reports[0]["foot_lock_cm"] > 21
+
+
+def test_continuous_seam_is_left_alone(body):
+    """An interpolated stop after a walk (6 cm per frame, then 1 cm) stays as generated; with a 10 cm pop it is smoothed."""
+    rest, sole_y = body
+    stand = pose(0)
+    h = standing_height(stand, rest, sole_y)
+    x = lambda t: 0.06 * t if t < 20 else 0.06 * 19 + 0.01 * (t - 19)  # noqa: E731
+    raw = motion(40, lambda t: stand, lambda t: [x(t), 0.0, h])
+    out, reports = finish_motion(raw, rest, sole_y, [(0, 0), (20, 10)], **SEAMS)
+    np.testing.assert_array_equal(out, raw)
+    assert reports[1]["seam_cm"] == 0
+    popped = motion(40, lambda t: stand, lambda t: [x(t) + (0.0 if t < 20 else 0.1), 0.0, h])
+    out, reports = finish_motion(popped, rest, sole_y, [(0, 0), (20, 10)], **SEAMS)
+    assert reports[1]["seam_cm"] > 5 and out[20, 312] - out[19, 312] < 0.07
+
+
 def test_body_under_the_floor_is_lifted_onto_it_smoothly(body):
     rest, sole_y = body
     stand = pose(0)
@@ -127,7 +155,7 @@ def test_causal_prefixes_off_and_step_spans(body):
     off, _ = finish_motion(frames, rest, sole_y, steps, seams=False, ground=False, feet=False)
     np.testing.assert_array_equal(off, frames)
     spans = [SimpleNamespace(trans_start=0, action_start=0), SimpleNamespace(trans_start=16, action_start=24),
-             SimpleNamespace(trans_start=32, action_start=42)]
+             SimpleNamespace(trans_start=32, action_start=42), SimpleNamespace(trans_start=48, action_start=56)]
     np.testing.assert_array_equal(finish_motion(frames, rest, sole_y, spans)[0], whole)
     assert steps_of([0, 8, 10], [16, 8, 6]) == [(0, 0), (16, 8), (32, 10)]
     with pytest.raises(ValueError, match="first step starts at frame 1"):

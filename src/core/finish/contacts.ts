@@ -8,13 +8,13 @@
  * Thresholds (stated here, in docs/finishing.md and in the Python twin):
  * - A foot joint is "planted" for the ground estimate when its sole is less than CONTACT_ON_HEIGHT
  *   (5 cm) above the ground estimate carried from the previous step (0 for the first) and its
- *   horizontal speed is below CONTACT_ON_SPEED (0.25 m/s). A step's ground is the median, over its
+ *   horizontal speed is below CONTACT_ON_SPEED (0.5 m/s). A step's ground is the median, over its
  *   frames with a planted joint, of the lowest sole height of the four foot joints; a step without
  *   such a frame (a jump, both feet up) keeps the carried ground: only contacts define the offset.
  * - Foot locking (per foot, on the ankle, after re-grounding): contact starts when the ankle's sole
- *   is below CONTACT_ON_HEIGHT (5 cm) and it moves slower than CONTACT_ON_SPEED (0.25 m/s); it
+ *   is below CONTACT_ON_HEIGHT (5 cm) and it moves slower than CONTACT_ON_SPEED (0.5 m/s); it
  *   ends when the sole rises above CONTACT_OFF_HEIGHT (7 cm) or the speed exceeds CONTACT_OFF_SPEED
- *   (0.40 m/s) (hysteresis). While in contact the pin stays within LOCK_LEASH (10 cm) of the
+ *   (0.8 m/s) (hysteresis). While in contact the pin stays within LOCK_LEASH (30 cm) of the
  *   generated ankle: a foot the model drags further (the whole body skating) is pulled along at the
  *   generated speed once the leash is taut, never snapped back.
  * Speeds are horizontal, central differences over neighbouring frames (one-sided at the ends of a
@@ -23,9 +23,9 @@
 
 export const CONTACT_ON_HEIGHT = 0.05;
 export const CONTACT_OFF_HEIGHT = 0.07;
-export const CONTACT_ON_SPEED = 0.25;
-export const CONTACT_OFF_SPEED = 0.4;
-export const LOCK_LEASH = 0.1;
+export const CONTACT_ON_SPEED = 0.5;
+export const CONTACT_OFF_SPEED = 0.8;
+export const LOCK_LEASH = 0.3;
 
 export const LEFT_HIP = 1, RIGHT_HIP = 2, LEFT_KNEE = 4, RIGHT_KNEE = 5;
 export const LEFT_ANKLE = 7, RIGHT_ANKLE = 8, LEFT_BALL = 10, RIGHT_BALL = 11;

@@ -4,7 +4,9 @@
  * docs/finishing.md; Python twin: export/finishing/finish.py (parity: tests/fixtures/finish.json).
  *
  * Per step k (frames [start_k, start_k+1)), in order, each stage on the output of the one before:
- * 1. seams   (inertialize.ts): step k > 0 starts where the shown step k-1 was heading; the offset
+ * 1. seams   (inertialize.ts): a seam whose raw frames s .. s+K each move the joints no more than
+ *            SEAM_CONTINUOUS_RATIO times the frame step before it is left alone (already continuous,
+ *            e.g. an interpolated transition); otherwise step k starts where the shown step k-1 was heading; the offset
  *            decays to zero within N = seamFrames(transition length) frames; the first
  *            SEAM_SETTLE_FRAMES generated frames are replaced by the settled one moved back.
  *            Rotations and the root.
@@ -27,7 +29,7 @@ import { FRAME_DIM, TRANS_OFFSET } from '../frame';
 import { forwardKinematics } from '../kinematics';
 import { NUM_JOINTS, PARENTS, assertSmplhParents } from '../skeleton';
 import { FOOT_JOINTS, LOCK_LEASH, estimateGround, footSpeeds, nextContact, soleOffsets } from './contacts';
-import { DECAY_SIZE, SEAM_PARAMS_SIZE, applySeam, decayAt, seamFrames, seamParams, settleFrames, writeDecay } from './inertialize';
+import { DECAY_SIZE, SEAM_CONTINUOUS_RATIO, SEAM_PARAMS_SIZE, applySeam, decayAt, seamFrames, seamParams, settleFrames, writeDecay } from './inertialize';
 import type { FinishOptions } from './options';
 import { solveLegIK } from './twoBoneIK';
 
@@ -167,6 +169,26 @@ export class MotionFinisher {
     return this.reports.slice();
   }
 
+  /**
+   * True when the seam is already continuous: each of the raw frames s .. s+K (K settle frames) moves
+   * the joints (mean over the 52) at most SEAM_CONTINUOUS_RATIO times the frame step s-2 -> s-1 of the
+   * shown motion (the seamed frames kept in the state). Such a seam is left alone. False without two
+   * frames before.
+   */
+  private continuous(st: Float64Array, si: number, W: Float64Array, K: number): boolean {
+    if (st[si + S_TAIL_N] !== 2) return false;
+    let A = this.fkA, B = this.fkB, C = this.P;
+    forwardKinematics(this.skel, st, si + S_TAIL, this.fkRot, A);
+    forwardKinematics(this.skel, st, si + S_TAIL + FRAME_DIM, this.fkRot, B);
+    const limit = SEAM_CONTINUOUS_RATIO * meanMove(A, B);
+    for (let i = 0; i <= K; i++) {
+      forwardKinematics(this.skel, W, i * FRAME_DIM, this.fkRot, C);
+      if (meanMove(B, C) > limit) return false;
+      A = B; B = C; C = A;
+    }
+    return true;
+  }
+
   private finishStep(frames: Float32Array, steps: readonly FinishStep[], k: number, T: number, opt: FinishOptions, out: Float32Array): StepFinishReport {
     const s = steps[k].start, e = stepEnd(steps, k, T), n = e - s;
     const st = this.states, si = k * STATE, so = (k + 1) * STATE;
@@ -177,7 +199,7 @@ export class MotionFinisher {
     const N = seamFrames(steps[k].transLen, n);
 
     // 1. seams
-    if (opt.seams && has) {
+    if (opt.seams && has && !this.continuous(st, si, W, settleFrames(n))) {
       const two = st[si + S_TAIL_N] === 2;
       const K = settleFrames(n);
       const span = seamParams(two ? st : null, si + S_TAIL, st, si + S_TAIL + FRAME_DIM, W, K * FRAME_DIM, K + 1 < n ? W : null, (K + 1) * FRAME_DIM, K, N, this.seam);
@@ -276,6 +298,13 @@ export class MotionFinisher {
     for (let i = 0; i < n * FRAME_DIM; i++) out[s * FRAME_DIM + i] = W[i];
     return rep;
   }
+}
+
+/** Mean over the 52 joints of |b - a| (positions, 52 * 3). */
+function meanMove(a: Float64Array, b: Float64Array): number {
+  let sum = 0;
+  for (let j = 0; j < 3 * NUM_JOINTS; j += 3) sum += Math.hypot(b[j] - a[j], b[j + 1] - a[j + 1], b[j + 2] - a[j + 2]);
+  return sum / NUM_JOINTS;
 }
 
 function stepEnd(steps: readonly FinishStep[], k: number, T: number): number {

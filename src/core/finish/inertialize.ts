@@ -43,6 +43,14 @@ export const SEAM_MAX_FRAMES = 20;
 /** Generated frames at a step start that are replaced by the settled frame moved back (see above). */
 export const SEAM_SETTLE_FRAMES = 3;
 
+/**
+ * A seam is left alone (no settle, no offset) when each of its raw frames s .. s+K (K settle frames)
+ * moves the joints (mean over the 52) at most this many times the frame step s-2 -> s-1: it is as
+ * continuous as the motion before it (measured: ACTOR + interpolation's seams, where inertializing
+ * them tripled the seam jump and left the velocity change as it was).
+ */
+export const SEAM_CONTINUOUS_RATIO = 1.2;
+
 /** Settle frames K of a step of `stepLen` frames (the anchor s + K and the frame after it must exist). */
 export function settleFrames(stepLen: number): number {
   return Math.max(0, Math.min(SEAM_SETTLE_FRAMES, stepLen - 2));

@@ -152,6 +152,44 @@ describe('finishMotion on constructed motions', () => {
     expect(reports[0].footLockCm).toBeGreaterThan(9);
   });
 
+  it('a foot planted while the whole body skates at 0.4 m/s (ACTOR\'s first step) stops sliding', () => {
+    const bent = pose(0.35);
+    const hb = standingHeight(bent);
+    const T = 12;
+    // 2 cm per frame: the fastest planted-foot slide of ACTOR's first steps; the old 0.25 m/s contact
+    // threshold never locked it
+    const raw = motion(T, () => bent, (t) => [0.02 * t, 0, hb]);
+    const { frames, reports } = finishMotion(raw, FINISH_BODY, [{ start: 0, transLen: 0 }], ALL);
+    const pos = joints(frames);
+    for (const a of [7, 8]) {
+      let drift = 0;
+      for (let t = 0; t < T; t++) drift = Math.max(drift, Math.hypot(pos[t * 156 + 3 * a] - pos[3 * a], pos[t * 156 + 3 * a + 1] - pos[3 * a + 1]));
+      expect(drift).toBeLessThan(0.002);
+    }
+    expect(pos[(T - 1) * 156] - pos[0]).toBeCloseTo(0.22, 4); // the pelvis moves as generated
+    expect(reports[0].lockedFrames).toBe(T);
+    expect(reports[0].footLockCm).toBeGreaterThan(21);
+  });
+
+  it('an already continuous seam (an interpolated stop after a walk) is left alone', () => {
+    const T = 40;
+    // 6 cm per frame until the seam, then an interpolation that slows to 1 cm per frame: the seam
+    // moves less than the motion before it. Inertializing it would carry the 6 cm/frame on (a 3 cm
+    // seam jump, then back); it stays as generated, bit for bit.
+    const x = (t: number) => (t < 20 ? 0.06 * t : 0.06 * 19 + 0.01 * (t - 19));
+    const raw = motion(T, () => stand, (t) => [x(t), 0, h]);
+    const steps: FinishStep[] = [{ start: 0, transLen: 0 }, { start: 20, transLen: 10 }];
+    const { frames, reports } = finishMotion(raw, FINISH_BODY, steps, SEAMS);
+    expect(frames).toEqual(raw);
+    expect(reports[1].seamCm).toBe(0);
+    // the same stop with a 10 cm pop at the seam (more than 1.2 x the 6 cm before) is smoothed
+    const popped = motion(T, () => stand, (t) => [x(t) + (t < 20 ? 0 : 0.1), 0, h]);
+    const p = finishMotion(popped, FINISH_BODY, steps, SEAMS);
+    expect(p.reports[1].seamCm).toBeGreaterThan(5);
+    const px = (t: number) => p.frames[t * FRAME_DIM + TRANS_OFFSET];
+    expect(px(20) - px(19)).toBeLessThan(0.07);
+  });
+
   it('a body 5 cm under the floor is lifted onto it, smoothly across steps', () => {
     const T = 60;
     // step 0 5 cm under, step 1 7 cm under (drift of the recurrence)

@@ -1,7 +1,7 @@
 /**
  * Parity of motion finishing with its Python twin (export/finishing, `python -m export fixtures
- * finish`): the constructed motion of tests/fixtures/finish.json (a seam pop, sliding feet, a body
- * under the floor) finished with every stage and each stage alone, frames and reports to 1e-5.
+ * finish`): the constructed motion of tests/fixtures/finish.json (two seam pops, one continuous seam,
+ * sliding feet, a body under the floor) finished with every stage and each stage alone, frames and reports to 1e-5.
  */
 import fs from 'node:fs';
 import { describe, expect, it } from 'vitest';
@@ -18,8 +18,9 @@ const steps: FinishStep[] = d.steps.map(([start, transLen]) => ({ start, transLe
 const KEYS: [string, string][] = [['seam_cm', 'seamCm'], ['ground_lift_cm', 'groundLiftCm'], ['planted_frames', 'plantedFrames'], ['foot_lock_cm', 'footLockCm'], ['locked_frames', 'lockedFrames']];
 
 describe('finishing parity with Python (tests/fixtures/finish.json)', () => {
-  it('holds a constructed motion of 3 steps', () => {
-    expect(frames.length).toBe(48 * FRAME_DIM);
+  it('holds a constructed motion of 4 steps', () => {
+    expect(frames.length).toBe(64 * FRAME_DIM);
+    expect(steps.length).toBe(4);
     expect(Object.keys(d.cases).sort()).toEqual(['all', 'feet', 'ground', 'seams']);
   });
 
@@ -41,7 +42,7 @@ describe('finishing parity with Python (tests/fixtures/finish.json)', () => {
       const f = new MotionFinisher(body);
       const inc = new Float32Array(frames.length);
       for (let k = 0; k < steps.length; k++) {
-        const end = k + 1 < steps.length ? steps[k + 1].start : 48;
+        const end = k + 1 < steps.length ? steps[k + 1].start : frames.length / FRAME_DIM;
         f.finish(frames.subarray(0, end * FRAME_DIM), steps.slice(0, k + 1), c.options, inc, k);
       }
       expect(Array.from(inc)).toEqual(Array.from(out));
