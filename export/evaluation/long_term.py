@@ -11,7 +11,10 @@ Per step k (lists of `steps` triples):
   (transition + action), m;
 - long_term.<m>.skate / .skate_ratio: foot skate of the step's frames (foot_metrics, m/s) and its ratio
   to the real test skate;
-- long_term.<m>.jump_cm: the seam jump into the step (none for step 1).
+- long_term.<m>.jump_cm: the seam jump into the step (none for step 1); .jump_real_matched: real in-clip
+  motion's jump at the same speed before the seam (seams.InClipReference, as the boundary section's);
+  .jump_ratio: their ratio (a seam after fast motion, e.g. ACTOR's walking first step, is expected to move
+  more than one after a pose).
 Per category of (previous label, label) over steps 2..: long_term_category.<m>.<category>.top1.
 Reference: long_term.real_test.{foot_height, penetration, skate} (real test sequences).
 Repeated label (MACVAE variants): long_term_repeat.<m>.foot_height per step, every sequence one label
@@ -131,7 +134,11 @@ def long_term_section(ctx: Context, methods: list[str], lengths, col: Collector,
                 col.add_steps(f"long_term.{name}.skate_ratio", k, sk / ctx.ref.skate if ctx.ref.skate > 0 else np.nan, steps)
                 if k > 0:
                     tab = seams.seam_table([j[i, :ln[i]] for i in range(len(seqs))], [s.trans_start for s in spans], ctx.fps)
-                    col.add_steps(f"long_term.{name}.jump_cm", k, float(tab["jump_cm"].mean()), steps)
+                    jump = float(tab["jump_cm"].mean())
+                    col.add_steps(f"long_term.{name}.jump_cm", k, jump, steps)
+                    real = float(np.nanmean(ctx.ref.seam.expected("jump_cm", tab["speed_before"])))
+                    col.add_steps(f"long_term.{name}.jump_real_matched", k, real, steps)
+                    col.add_steps(f"long_term.{name}.jump_ratio", k, jump / real if real > 0 else np.nan, steps)
                     for i, o in enumerate(ok):
                         hits.setdefault(category(labels_all[labels[i, k - 1]], labels_all[labels[i, k]]), []).append(bool(o))
             for c, v in hits.items():

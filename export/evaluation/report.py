@@ -23,7 +23,7 @@ from .boundaries import CONTROLS  # noqa: E402
 
 SEAM_COLS = ("jump_cm", "jump_real_matched", "jump_max_cm_median", "jump_max_cm_p90", "velocity_mismatch",
              "velocity_mismatch_real_matched", "speed_after", "freeze_ratio")
-LONG_COLS = ("top1", "foot_height", "penetration", "skate_ratio", "jump_cm")
+LONG_COLS = ("top1", "foot_height", "penetration", "skate_ratio", "jump_cm", "jump_real_matched", "jump_ratio")
 
 
 def _fmt(t, digits=3) -> str:

@@ -126,6 +126,9 @@ def test_every_metric_is_a_triple_with_the_expected_keys(setup):
         # untrained models rarely plant a foot: a step without contacts has no skate (None)
         assert len(res[f"long_term.{m}.skate"]) == QUICK.long_steps
         assert res[f"long_term.{m}.jump_cm"][0] is None  # step 1 (ACTOR) has no seam
+        for k, (j, r, q) in enumerate(zip(res[f"long_term.{m}.jump_cm"][1:], res[f"long_term.{m}.jump_real_matched"][1:],
+                                          res[f"long_term.{m}.jump_ratio"][1:])):
+            assert r[0] > 0 and j[0] / r[0] == pytest.approx(q[0], rel=0.5), (m, k)  # a ratio of means vs a mean of ratios
     assert "long_term.hold.top1" not in res
 
 
