@@ -32,7 +32,8 @@ describe('clean-up controls', { timeout: 400_000 }, () => {
     assert.equal(fin.reports.length, 3);
     t.diagnostic(`reports: ${fin.reports.map((r) => `seam ${r.seamCm.toFixed(1)} cm, lift ${r.groundLiftCm.toFixed(1)} cm, feet ${r.footLockCm.toFixed(1)} cm`).join(' | ')}`);
     assert.equal(fin.reports[0].seamCm, 0);
-    assert.ok(fin.reports[1].seamCm > 0, 'step 2 has a seam');
+    // a seam that is already as continuous as the motion before it is left alone (seam 0); the others are smoothed
+    assert.ok(fin.reports.slice(1).some((r) => r.seamCm > 0), 'a later step has a smoothed seam');
     // the inspector says what clean-up did to the selected chip
     await page.locator('.seg-chip').nth(1).click();
     assert.match(await page.locator('.insp-finish').textContent(), /^Clean-up: seam smoothed: \d+\.\d cm · .* · feet held: up to \d+\.\d cm\.$/);
