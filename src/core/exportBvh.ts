@@ -3,11 +3,13 @@
  *
  * - Y up (the usual BVH convention, what Blender's and most engines' importers expect): the Z-up
  *   world is turned by Rx(-90 deg), the same fixed rotation the viewer uses.
- * - Centimetres (offsets and root positions x100).
+ * - Units: centimetres (offsets and root positions x100; most BVH tools and MotionBuilder) or metres
+ *   (Blender's importer, whose scale defaults to 1.0).
  * - Root: Xposition Yposition Zposition Zrotation Yrotation Xrotation, offset 0 (the position
  *   channels hold the pelvis world position). Other joints: Zrotation Yrotation Xrotation, i.e.
  *   R = Rz(a) Ry(b) Rx(c) in degrees, the local rotation relative to the T-pose rest.
  * - Leaf joints get an End Site continuing their parent bone (3 cm).
+
  */
 import { FRAME_DIM, TRANS_OFFSET } from './frame';
 import { matMul, matrixToEulerZYX, rot6dToMatrix } from './rotations';
@@ -19,7 +21,7 @@ export interface BvhSkeleton {
   restJoints: ArrayLike<number>;
 }
 
-const CM = 100;
+export type BvhUnits = 'cm' | 'm';
 const RAD2DEG = 180 / Math.PI;
 /** Rx(-90 deg): Z-up world -> Y-up. */
 const TO_Y_UP = [1, 0, 0, 0, 0, 1, 0, -1, 0];
@@ -29,8 +31,10 @@ function fmt(v: number): string {
   return Object.is(r, -0) ? '0' : String(r);
 }
 
-/** Writes BVH text for `frames` (N x 315) at `fps`. Throws on inconsistent input. */
-export function exportBvh(skel: BvhSkeleton, frames: Float32Array, fps: number): string {
+/** Writes BVH text for `frames` (N x 315) at `fps` in `units`. Throws on inconsistent input. */
+export function exportBvh(skel: BvhSkeleton, frames: Float32Array, fps: number, units: BvhUnits = 'cm'): string {
+  if (units !== 'cm' && units !== 'm') throw new Error(`exportBvh: units "${units}" must be "cm" or "m"`);
+  const CM = units === 'cm' ? 100 : 1;
   const n = skel.jointNames.length;
   if (skel.parents.length !== n || skel.restJoints.length !== 3 * n) {
     throw new Error(`exportBvh: ${n} joint names, ${skel.parents.length} parents, ${skel.restJoints.length / 3} rest joints disagree`);
@@ -62,11 +66,11 @@ export function exportBvh(skel: BvhSkeleton, frames: Float32Array, fps: number):
     }
     if (children[j].length === 0) {
       const p = j === 0 ? -1 : skel.parents[j];
-      let dx = 0, dy = 3, dz = 0;
+      let dx = 0, dy = 0.03 * CM, dz = 0;
       if (p >= 0) {
         const vx = J[3 * j] - J[3 * p], vy = J[3 * j + 1] - J[3 * p + 1], vz = J[3 * j + 2] - J[3 * p + 2];
         const len = Math.hypot(vx, vy, vz) || 1;
-        dx = (vx / len) * 3; dy = (vy / len) * 3; dz = (vz / len) * 3;
+        dx = (vx / len) * 0.03 * CM; dy = (vy / len) * 0.03 * CM; dz = (vz / len) * 0.03 * CM;
       }
       lines.push(`${ind}  End Site`, `${ind}  {`, `${ind}    OFFSET ${fmt(dx)} ${fmt(dy)} ${fmt(dz)}`, `${ind}  }`);
     }

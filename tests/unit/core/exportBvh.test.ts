@@ -29,10 +29,10 @@ function randomMotion(T: number, seed: number): { frames: Float32Array; rest: Fl
 }
 
 describe('exportBvh', () => {
-  it('loads back in three.js BVHLoader with the same joint rotations and world joint positions', () => {
+  it.each([['cm', 100], ['m', 1]] as const)('in %s: loads back in three.js BVHLoader with the same joint rotations and world joint positions (1e-4 m)', (units, k) => {
     const T = 6;
     const { frames, rest } = randomMotion(T, 3);
-    const text = exportBvh({ jointNames: JOINT_NAMES, parents: PARENTS, restJoints: rest }, frames, 20);
+    const text = exportBvh({ jointNames: JOINT_NAMES, parents: PARENTS, restJoints: rest }, frames, 20, units);
     const { skeleton, clip } = new BVHLoader().parse(text);
     expect(skeleton.bones.length).toBe(52 + 13); // joints + end sites (head, 2 feet, 10 finger tips)
     expect(clip.duration).toBeCloseTo((T - 1) / 20, 6);
@@ -59,12 +59,21 @@ describe('exportBvh', () => {
       forwardKinematics({ parents: PARENTS, restJoints: rest }, frames, t * 315, rot, pos);
       for (let j = 0; j < 52; j++) {
         v.setFromMatrixPosition(byName.get(JOINT_NAMES[j])!.matrixWorld);
-        // Z-up metres -> Y-up centimetres: (x, y, z) -> 100 (x, z, -y)
-        expect(v.x).toBeCloseTo(pos[3 * j] * 100, 2);
-        expect(v.y).toBeCloseTo(pos[3 * j + 2] * 100, 2);
-        expect(v.z).toBeCloseTo(-pos[3 * j + 1] * 100, 2);
+        // Z-up metres -> Y-up units: (x, y, z) -> k (x, z, -y)
+        expect(Math.abs(v.x / k - pos[3 * j])).toBeLessThan(1e-4);
+        expect(Math.abs(v.y / k - pos[3 * j + 2])).toBeLessThan(1e-4);
+        expect(Math.abs(v.z / k + pos[3 * j + 1])).toBeLessThan(1e-4);
       }
     }
+  });
+
+  it('writes offsets in the units asked for (a 0.9 m pelvis height reads 90 in cm, 0.9 in m)', () => {
+    const { frames, rest } = randomMotion(1, 4);
+    const skel = { jointNames: JOINT_NAMES, parents: PARENTS, restJoints: rest };
+    const rootY = (txt: string) => Number(txt.trim().split('\n').at(-1)!.split(' ')[1]);
+    expect(rootY(exportBvh(skel, frames, 20, 'cm'))).toBeCloseTo(100 * (rest[2] + 0.9), 3);
+    expect(rootY(exportBvh(skel, frames, 20, 'm'))).toBeCloseTo(rest[2] + 0.9, 5);
+    expect(() => exportBvh(skel, frames, 20, 'mm' as never)).toThrow(/exportBvh: units "mm" must be "cm" or "m"/);
   });
 
   it('rejects inconsistent input with the value at fault', () => {
