@@ -7,6 +7,8 @@
 import { FRAME_DIM, TRANS_OFFSET } from './frame';
 import type { Motion } from './motion';
 import { resampleMotion } from './resample';
+import { type PoseMap, poseMap, type RestFrameKind } from './restFrames';
+import { referenceSkeleton } from './smplhReference';
 
 export type ExportFormat = 'glb' | 'bvh' | 'npz';
 export type ExportFps = 20 | 30 | 60;
@@ -117,4 +119,14 @@ export function exportFileName(p: PreparedExport, opts: ExportOptions, allChips:
   if (opts.format === 'bvh') parts.push(opts.bvhUnits);
   if (opts.format === 'npz') parts.push('smplh');
   return `${parts.join('_')}.${opts.format}`;
+}
+
+/**
+ * The rest-frame mapping from the page's motion to an SMPL-H skeleton (`smplhRest`: a user's SMPL-H
+ * body, or the anthropometric reference). `motionKind` says whose rest frames the motion follows:
+ * 'rig' for our bundled models (made on `pageRest`), 'smplh' for SMPL-H-native motion (the official
+ * checkpoint, AMASS files), which needs no change of rest frames.
+ */
+export function smplhMap(pageRest: ArrayLike<number>, motionKind: RestFrameKind, smplhRest: ArrayLike<number> = referenceSkeleton()): PoseMap {
+  return motionKind === 'rig' ? poseMap(pageRest, 'rig', smplhRest, 'smplh') : poseMap(smplhRest, 'smplh', smplhRest, 'smplh');
 }
