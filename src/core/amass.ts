@@ -1,6 +1,8 @@
 /**
- * AMASS-style motion npz (docs/contracts.md): poses (N,156) axis-angle (or (N,>=66), missing hand
+ * AMASS motion npz (docs/contracts.md). Read: poses (N,156) axis-angle (or (N,>=66), missing hand
  * joints padded with zero rotations), trans (N,3), mocap_framerate (or mocap_frame_rate) scalar.
+ * Written: the full AMASS SMPL-H layout (writeAmassNpz). Both sides hold SMPL-H rest-frame poses;
+ * the mapping to and from our rig is core/restFrames (applied by core/motionExport and the import).
  */
 import { FRAME_DIM, POSE_AA_DIM, axisAngleToFrame, frameToAxisAngle } from './frame';
 import type { Motion } from './motion';
@@ -46,16 +48,41 @@ export function parseAmassNpz(bytes: ArrayBuffer | Uint8Array): Motion {
   return { fps, numFrames: N, frames };
 }
 
-/** Writes a Motion as an AMASS-style npz: poses float64 (N,156), trans float64 (N,3), mocap_framerate. */
-export function writeAmassNpz(motion: Motion, compress = true): Uint8Array {
-  validateMotion(motion, 'amass.writeAmassNpz');
+export const AMASS_BETAS = 16;
+export const AMASS_DMPLS = 8;
+
+export interface AmassWriteOptions {
+  /** Shape coefficients (at most 16; zero-padded to 16). Default all zero. */
+  betas?: ArrayLike<number>;
+  /** 'neutral' (default), 'male' or 'female'. */
+  gender?: 'neutral' | 'male' | 'female';
+  compress?: boolean;
+}
+
+/**
+ * Writes a Motion (SMPL-H rest frames, `trans` as AMASS: pelvis = J_0(betas) + trans) in the AMASS
+ * SMPL-H layout: poses float64 (N,156), trans float64 (N,3), betas float64 (16), gender '<U'
+ * string, mocap_framerate float64 scalar, dmpls float64 (N,8) zeros (no soft-tissue motion).
+ */
+export function writeAmassNpz(motion: Motion, opts: AmassWriteOptions = {}): Uint8Array {
+  const where = 'amass.writeAmassNpz';
+  validateMotion(motion, where);
+  const b = opts.betas ? Array.from(opts.betas) : [];
+  if (b.length > AMASS_BETAS || b.some((x) => !Number.isFinite(x))) throw new Error(`${where}: betas ${JSON.stringify(b)} must be at most ${AMASS_BETAS} finite numbers`);
+  const gender = opts.gender ?? 'neutral';
+  if (!['neutral', 'male', 'female'].includes(gender)) throw new Error(`${where}: gender "${gender}" must be neutral, male or female`);
   const N = motion.numFrames;
   const poses = new Float64Array(N * POSE_AA_DIM);
   const trans = new Float64Array(N * 3);
   for (let t = 0; t < N; t++) frameToAxisAngle(motion.frames, t * FRAME_DIM, poses, t * POSE_AA_DIM, trans, 3 * t);
+  const betas = new Float64Array(AMASS_BETAS);
+  betas.set(b);
   return writeNpz({
     poses: { dtype: '<f8', shape: [N, POSE_AA_DIM], data: poses },
     trans: { dtype: '<f8', shape: [N, 3], data: trans },
+    betas: { dtype: '<f8', shape: [AMASS_BETAS], data: betas },
+    gender: { dtype: '<U', shape: [], data: new Uint8Array(0), strings: [gender] },
     mocap_framerate: { dtype: '<f8', shape: [], data: Float64Array.of(motion.fps) },
-  }, compress);
+    dmpls: { dtype: '<f8', shape: [N, AMASS_DMPLS], data: new Float64Array(N * AMASS_DMPLS) },
+  }, opts.compress ?? true);
 }

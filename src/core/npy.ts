@@ -1,6 +1,7 @@
 /**
  * NumPy .npy (format versions 1, 2, 3) and .npz (zip of .npy, stored or deflated) read and write.
- * Little-endian numeric dtypes in C order; unicode ('<U') and byte ('|S') strings are read too.
+ * Little-endian numeric dtypes in C order; unicode ('<U') and byte ('|S') strings are read too, and
+ * unicode strings written ('<U').
  */
 import { unzipSync, zipSync } from 'fflate';
 
@@ -144,18 +145,30 @@ function descrOf(a: NpyArray): string {
 }
 
 /** Serialises an array as .npy format 1.0 (header padded so data starts on a 64-byte boundary). */
+/** Unicode strings as '<U{n}' (UTF-32LE, zero-padded to the longest). */
+function encodeStrings(strings: string[]): { descr: string; bytes: Uint8Array } {
+  const cps = strings.map((s) => Array.from(s, (c) => c.codePointAt(0)!));
+  const n = Math.max(1, ...cps.map((c) => c.length));
+  const bytes = new Uint8Array(4 * n * strings.length);
+  const dv = new DataView(bytes.buffer);
+  cps.forEach((c, i) => c.forEach((cp, k) => dv.setUint32(4 * (i * n + k), cp, true)));
+  return { descr: `<U${n}`, bytes };
+}
+
 export function writeNpy(a: NpyArray): Uint8Array {
-  const descr = descrOf(a);
+  const str = a.strings ? encodeStrings(a.strings) : null;
+  const descr = str ? str.descr : descrOf(a);
   const count = a.shape.reduce((x, y) => x * y, 1);
-  if (count !== a.data.length) {
-    throw new Error(`npy.writeNpy: shape (${a.shape.join(', ')}) holds ${count} values, data has ${a.data.length}`);
+  const have = str ? a.strings!.length : a.data.length;
+  if (count !== have) {
+    throw new Error(`npy.writeNpy: shape (${a.shape.join(', ')}) holds ${count} values, data has ${have}`);
   }
   const shapeStr = a.shape.length === 1 ? `(${a.shape[0]},)` : `(${a.shape.join(', ')})`;
   let h = `{'descr': '${descr}', 'fortran_order': False, 'shape': ${shapeStr}, }`;
   const total = 10 + h.length + 1;
   h += ' '.repeat((64 - (total % 64)) % 64) + '\n';
   if (h.length > 65535) throw new Error(`npy.writeNpy: header of ${h.length} bytes too long`);
-  const data = new Uint8Array(a.data.buffer, a.data.byteOffset, a.data.byteLength);
+  const data = str ? str.bytes : new Uint8Array(a.data.buffer, a.data.byteOffset, a.data.byteLength);
   const out = new Uint8Array(10 + h.length + data.byteLength);
   out.set(MAGIC, 0);
   out[6] = 1; out[7] = 0;

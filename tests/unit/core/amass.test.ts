@@ -55,7 +55,7 @@ describe('AMASS npz', () => {
     const frames = new Float32Array(N * FRAME_DIM);
     for (let t = 0; t < N; t++) axisAngleToFrame(poses, 156 * t, trans, 3 * t, frames, t * FRAME_DIM);
     for (const compress of [true, false]) {
-      const bytes = writeAmassNpz({ fps: 20, numFrames: N, frames }, compress);
+      const bytes = writeAmassNpz({ fps: 20, numFrames: N, frames }, { compress });
       const raw = parseNpz(bytes);
       expect(raw.get('poses')!.shape).toEqual([N, 156]);
       for (let i = 0; i < poses.length; i++) expect(raw.get('poses')!.data[i]).toBeCloseTo(poses[i], 5);
