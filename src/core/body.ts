@@ -2,6 +2,7 @@
  * The skinned body every part renders and scores with (docs/contracts.md). Both the shipped body
  * asset (bodyAsset.ts) and a user's SMPL-H npz (smplh.ts) parse into it.
  */
+import type { PoseMap } from './restFrames';
 import { NUM_JOINTS } from './skeleton';
 
 export const INFLUENCES = 4;
@@ -29,6 +30,11 @@ export interface Body {
   posedirs?: Float32Array;
   license: string;
   notice: string;
+  /**
+   * How the page's motion is carried onto this body (core/restFrames), when the motion was made for
+   * other rest frames: a user's SMPL-H body under the bundled models' rig motion. Absent: as is.
+   */
+  poseMap?: PoseMap;
 }
 
 export function vertexCount(body: Body): number {

@@ -4,7 +4,8 @@ import {
 } from 'three';
 import { validateBody, type Body } from '../core/body';
 import { FRAME_DIM, TRANS_OFFSET } from '../core/frame';
-import { NUM_JOINTS } from '../core/skeleton';
+import { invertPoseMap, mapFrame } from '../core/restFrames';
+import { NUM_JOINTS, PARENTS } from '../core/skeleton';
 import { PoseCorrectives } from './PoseCorrectives';
 import { quaternionFrom6d } from './quaternionFrom6d';
 
@@ -32,6 +33,9 @@ export class SkinnedBody {
   readonly correctives: PoseCorrectives | null;
   private readonly qa = new Quaternion();
   private readonly qb = new Quaternion();
+  /** body.poseMap's offsets C_j and their inverses as quaternions (null: frames apply as they are). */
+  private readonly mapQ: Quaternion[] | null = null;
+  private readonly mapQInv: Quaternion[] | null = null;
 
   constructor(body: Body, material?: Material) {
     checkBody(body);
@@ -53,6 +57,18 @@ export class SkinnedBody {
     this.restMinY = geometry.boundingBox!.min.y - body.restJoints[1];
     this.restHeight = geometry.boundingBox!.max.y - geometry.boundingBox!.min.y;
 
+    if (body.poseMap) {
+      const m4 = new Matrix4(), c = body.poseMap.offsets;
+      this.mapQ = [];
+      this.mapQInv = [];
+      for (let j = 0; j < NUM_JOINTS; j++) {
+        const o = 9 * j;
+        m4.set(c[o], c[o + 1], c[o + 2], 0, c[o + 3], c[o + 4], c[o + 5], 0, c[o + 6], c[o + 7], c[o + 8], 0, 0, 0, 0, 1);
+        const q = new Quaternion().setFromRotationMatrix(m4);
+        this.mapQ.push(q);
+        this.mapQInv.push(q.clone().invert());
+      }
+    }
     const J = body.restJoints;
     const bones: Bone[] = [];
     const inverses: Matrix4[] = [];
@@ -103,7 +119,20 @@ export class SkinnedBody {
     out[TRANS_OFFSET] = -J[0];
     out[TRANS_OFFSET + 1] = -J[1];
     out[TRANS_OFFSET + 2] = -this.restMinY - J[2];
+    // (with a pose map, applyFrame maps frames onto this body: hand it the frame it maps to this one)
+    if (this.body.poseMap) mapFrame(invertPoseMap(this.body.poseMap), out, 0, out, 0);
     return out;
+  }
+
+  /** body.poseMap applied to the bones as set from a frame (allocation-free). */
+  private mapPose(): void {
+    const m = this.body.poseMap, q = this.mapQ, qi = this.mapQInv;
+    if (!m || !q || !qi) return;
+    this.bones[0].quaternion.multiply(q[0]);
+    for (let j = 1; j < NUM_JOINTS; j++) this.bones[j].quaternion.premultiply(qi[PARENTS[j]]).multiply(q[j]);
+    const p = this.bones[0].position, J = this.rest, a = m.sourcePelvis, s = m.scale;
+    // position is J'_0 + x; the mapped pelvis is s (J_0 + x)
+    p.set(s * (a[0] + p.x - J[0]), s * (a[1] + p.y - J[1]), s * (a[2] + p.z - J[2]));
   }
 
   /** Pose from frame i of a flat frame array. */
@@ -112,6 +141,7 @@ export class SkinnedBody {
     for (let j = 0; j < NUM_JOINTS; j++) quaternionFrom6d(frames, o + 6 * j, this.bones[j].quaternion);
     const J = this.rest;
     this.bones[0].position.set(J[0] + frames[o + TRANS_OFFSET], J[1] + frames[o + TRANS_OFFSET + 1], J[2] + frames[o + TRANS_OFFSET + 2]);
+    this.mapPose();
     this.correctives?.update(this.bones);
   }
 
@@ -131,6 +161,7 @@ export class SkinnedBody {
       J[1] + frames[a + 1] + (frames[b + 1] - frames[a + 1]) * t,
       J[2] + frames[a + 2] + (frames[b + 2] - frames[a + 2]) * t,
     );
+    this.mapPose();
     this.correctives?.update(this.bones);
   }
 
