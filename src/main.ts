@@ -6,6 +6,9 @@
 import './style.css';
 import './app/app.css';
 import { parseAmassNpz } from './core/amass';
+import { smplhMap } from './core/motionExport';
+import { invertPoseMap, mapFrames, type RestFrameKind } from './core/restFrames';
+import { referenceSkeleton } from './core/smplhReference';
 import { parseBodyAsset } from './core/bodyAsset';
 import type { Body } from './core/body';
 import type { Motion } from './core/motion';
@@ -63,10 +66,14 @@ async function fetchBytes(url: string): Promise<Uint8Array> {
 
 /** Parse an AMASS npz and play it at 20 fps; throws (leaving the current motion alone) if it is bad. */
 function playNpz(bytes: Uint8Array, name: string): Motion {
-  const parsed = parseAmassNpz(bytes);
-  if (parsed.numFrames < 1) throw new Error(`main: "${name}" holds no frames`);
+  const amass = parseAmassNpz(bytes);
+  if (amass.numFrames < 1) throw new Error(`main: "${name}" holds no frames`);
+  // AMASS poses are on SMPL-H's rest frames (its trans for that body's J_0): onto the page's own
+  const parsed = defaultBody
+    ? { ...amass, frames: mapFrames(invertPoseMap(smplhMap(defaultBody.restJoints, motionKind(), smplh?.current?.restJoints ?? referenceSkeleton())), amass.frames) }
+    : amass;
   const motion = parsed.fps === FPS ? parsed : resampleMotion(parsed, FPS);
-  app.showImported();
+  app.showImported(motion.frames);
   viewer.setMotion(motion);
   const from = parsed.fps === FPS ? '' : ` (resampled from ${+parsed.fps.toFixed(3)} fps)`;
   setStatus(`Playing "${name}": ${motion.numFrames} frames, ${(motion.numFrames / FPS).toFixed(2)} s at ${FPS} fps${from}. Edit the timeline to return to it.`);
@@ -125,8 +132,15 @@ bar.className = 'model-bar';
 const modelSlot = document.createElement('div');
 bar.append(modelSlot);
 if (!embed) document.querySelector('.topbar')?.after(bar);
+/** Whose rest frames the page's motion follows: SMPL-H for a body-less (official) bundle, else our rig. */
+function motionKind(): RestFrameKind {
+  return app.manifest && !app.manifest.body ? 'smplh' : 'rig';
+}
+
 const smplh = embed ? null : new SmplhLoader(bar, {
   setBody: (b) => {
+    // a user's SMPL-H body under our rig's motion: the rest-frame mapping (docs/contracts.md)
+    if (b !== defaultBody && defaultBody) b.poseMap = motionKind() === 'rig' ? smplhMap(defaultBody.restJoints, 'rig', b.restJoints) : undefined;
     viewer.setBody(b);
     app.body = b;
     setStatus(`Body "${b.name}" (${b.positions.length / 3} vertices); the timeline and its motion are unchanged.`);

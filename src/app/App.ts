@@ -28,6 +28,8 @@ import { ScrubBar } from './ScrubBar';
 import { StatusLine } from './StatusLine';
 import { TimelineView } from './TimelineView';
 import { Toolbar } from './Toolbar';
+import { ExportDialog } from './ExportDialog';
+import { type ExportOptions, exportFileName, prepareExport } from '../core/motionExport';
 import type { ModelSource } from '../core/modelRegistry';
 
 export interface AppElements {
@@ -96,6 +98,11 @@ export class App {
   private readonly autosave = new Autosave();
   private nowKey = -1;
   private imported = false;
+  /** The imported motion shown (page rest frames), while `imported`. */
+  private importedFrames: Float32Array | null = null;
+  /** Rest joints of the body the bundle's motion is made for (its own body asset). */
+  private motionRest: Float32Array | null = null;
+  private exportDialog: ExportDialog | null = null;
   private scrubResume = false;
   private readonly viewer: Viewer;
   private readonly els: AppElements;
@@ -282,7 +289,7 @@ export class App {
       share: () => void this.share(),
       embedCode: () => void this.copyEmbedCode(),
       clear: () => this.edit({ kind: 'replace', timeline: emptyTimeline(m.id) }),
-      exportAs: (kind) => void this.exportAs(kind),
+      exportMotion: () => this.openExport(),
     });
     this.cleanup = new CleanupControls(els.status, 'before', (f) => this.setFinish(f));
     this.cleanup.set(this.finish);
@@ -295,6 +302,7 @@ export class App {
   private async checkBody(m: Manifest): Promise<void> {
     const loaded = await this.opts.body.catch(() => null);
     if (!loaded) return; // the page already said why
+    this.motionRest = loaded.body.restJoints;
     if (!this.bodyValue) this.body = loaded.body; // (a user's SMPL-H body, set meanwhile, stays)
     const { bytes } = loaded;
     const mb = m.body;
@@ -308,8 +316,9 @@ export class App {
   }
 
   /** The viewer now shows a motion from a file: stop feeding it generated steps until the next edit. */
-  showImported(): void {
+  showImported(frames?: Float32Array): void {
     this.imported = true;
+    this.importedFrames = frames ?? null;
   }
 
   /** Back to the timeline's motion after an imported one. */
@@ -527,16 +536,45 @@ export class App {
     if (r.timeline && encodeShareLink(r.timeline) !== encodeShareLink(this.timeline)) this.edit({ kind: 'replace', timeline: r.timeline });
   }
 
-  private async exportAs(kind: 'glb' | 'bvh' | 'npz'): Promise<void> {
-    // the motion as shown: finished unless "as generated" (or every clean-up box) is off
-    const frames = this.shownFrames(this.loop?.results() ?? [], false);
-    if (frames.length === 0) { this.status.warn('Nothing to export yet', ['Generate at least one step first.']); return; }
+  /** The export dialog's view of the page: the shown motion, its chips, the selection. */
+  private exportInput() {
+    // the motion as shown: an imported file, or the timeline's (finished unless "as generated")
+    const imported = this.imported && this.importedFrames;
+    const frames = imported ? this.importedFrames! : this.shownFrames(this.loop?.results() ?? [], false);
+    const n = frames.length / 315;
+    const chips = imported ? [] : this.spans.filter((s) => s.start < n).map((s) => ({ index: s.index, label: s.label, start: s.start, end: Math.min(s.end, n) }));
+    const sel = chips.filter((c) => this.spans[c.index]?.id === this.selection).map((c) => c.index);
+    return { frames, chips, selected: sel };
+  }
+
+  private openExport(): void {
+    if (this.exportInput().frames.length === 0) { this.status.warn('Nothing to export yet', ['Generate at least one step first.']); return; }
+    let storage: Storage | null = null;
+    try { storage = this.opts.embed ? null : this.win.localStorage; } catch { /* storage unavailable */ }
+    this.exportDialog ??= new ExportDialog(this.win.document.body, {
+      selection: () => { const x = this.exportInput(); return { count: x.selected.length, labels: x.selected.map((i) => x.chips.find((c) => c.index === i)!.label) }; },
+      fileName: (o) => { const x = this.exportInput(); return exportFileName(prepareExport(x.frames, FPS, x.chips, x.selected, o), o, x.chips.length); },
+      run: (o) => this.exportAs(o),
+    }, storage);
+    this.exportDialog.open();
+  }
+
+  /** Builds and downloads the file the options ask for; returns the line the status shows. */
+  async exportAs(opts: ExportOptions): Promise<string> {
+    const x = this.exportInput();
+    if (x.frames.length === 0) throw new Error('nothing to export yet: generate at least one step first');
     try {
       const { exportMotion } = await import('./exportMotion');
-      const name = await exportMotion(kind, frames, this.body, this.timeline);
-      this.status.info(`Exported ${name} (${frames.length / 315} frames).`);
+      const r = exportMotion(this.win.document, {
+        opts, frames: x.frames, chips: x.chips, selected: x.selected, body: this.body,
+        motionRest: this.motionRest, motionKind: this.manifest && !this.manifest.body ? 'smplh' : 'rig',
+      });
+      const line = `Exported ${r.name} (${r.frames} frames at ${opts.fps} fps${r.clips.length > 1 ? `, ${r.clips.length} animations` : ''}).`;
+      this.status.info(line);
+      return line;
     } catch (e) {
-      this.status.error(`Export as ${kind.toUpperCase()} failed`, [(e as Error).message]);
+      this.status.error(`Export as ${opts.format.toUpperCase()} failed`, [(e as Error).message]);
+      throw e;
     }
   }
 

@@ -5,7 +5,8 @@ export interface ToolbarEvents {
   share(): void;
   embedCode(): void;
   clear(): void;
-  exportAs(kind: 'glb' | 'bvh' | 'npz'): void;
+  /** Opens the export dialog (GLB, BVH or NPZ). */
+  exportMotion(): void;
 }
 
 export class Toolbar {
@@ -34,9 +35,7 @@ export class Toolbar {
     this.redoBtn = button('tb-redo', '\u21b7 Redo', 'Redo (Ctrl+Shift+Z)', () => events.redo());
     this.needMotion.push(button('tb-share', 'Share link', 'Copy a link that replays this timeline exactly', () => events.share()));
     this.needMotion.push(button('tb-embed', 'Embed code', 'Copy an <iframe> snippet for a web page', () => events.embedCode()));
-    this.needMotion.push(button('tb-glb', 'GLB', 'Download the skinned body with its animation (glTF binary)', () => events.exportAs('glb')));
-    this.needMotion.push(button('tb-bvh', 'BVH', 'Download the SMPL-H skeleton animation (BVH, Y up, cm)', () => events.exportAs('bvh')));
-    this.needMotion.push(button('tb-npz', 'NPZ', 'Download AMASS-style poses/trans (npz)', () => events.exportAs('npz')));
+    this.needMotion.push(button('tb-export', 'Export\u2026', 'Download the motion: GLB, BVH or AMASS NPZ; frame rate, range, root motion', () => events.exportMotion()));
     this.needMotion.push(button('tb-clear', 'Clear', 'Remove every chip (undoable)', () => events.clear()));
     if (embed) for (const b of this.root.querySelectorAll('button')) if (!b.classList.contains('tb-embed')) b.hidden = true;
     container.append(this.root);

@@ -1,88 +1,85 @@
 /**
- * Export of the generated motion: GLB (skinned body + animation, via three's GLTFExporter), BVH of
- * the SMPL-H skeleton (core/exportBvh), AMASS-style npz (core/amass). Loaded on demand.
+ * Export of the shown motion as the export dialog asks (core/motionExport): GLB (core/gltf, the
+ * shown body with one animation for the range and one per chip), BVH (core/exportBvh, in cm or m),
+ * or NPZ in the AMASS SMPL-H layout (core/amass, poses on SMPL-H's rest frames via core/restFrames).
+ * Loaded on demand.
  */
-import { AnimationClip, Group, Quaternion, QuaternionKeyframeTrack, VectorKeyframeTrack } from 'three';
-import { GLTFExporter } from 'three/examples/jsm/exporters/GLTFExporter.js';
 import { writeAmassNpz } from '../core/amass';
 import type { Body } from '../core/body';
 import { exportBvh } from '../core/exportBvh';
-import { JOINT_NAMES, PARENTS } from '../core/skeleton';
-import type { Timeline } from '../core/timeline';
-import { SkinnedBody } from '../viewer/SkinnedBody';
-import { quaternionFrom6d } from '../viewer/quaternionFrom6d';
+import { writeGlb } from '../core/gltf';
+import {
+  type ChipSpan, type ExportClip, type ExportOptions, exportFileName, prepareExport, smplhMap,
+} from '../core/motionExport';
+import { mapFrames, type RestFrameKind } from '../core/restFrames';
+import { referenceSkeleton } from '../core/smplhReference';
 
 const FPS = 20;
 
-function fileBase(t: Timeline): string {
-  const labels = t.segments.slice(0, 6).map((s) => s.label.replace(/[^A-Za-z0-9]+/g, '-')).join('_');
-  return `multiact_${labels || 'motion'}`;
+export interface ExportRequest {
+  opts: ExportOptions;
+  /** The page's motion (20 fps, in the page's rest frames). */
+  frames: Float32Array;
+  chips: readonly ChipSpan[];
+  /** Indices of the selected chips (range 'selected'). */
+  selected: readonly number[];
+  /** The body shown (it may carry a pose map: a user's SMPL-H body). */
+  body: Body | null;
+  /** Rest joints the page's motion was made for (the bundle's body). */
+  motionRest: Float32Array | null;
+  motionKind: RestFrameKind;
 }
 
-function download(data: BlobPart, name: string, type: string): void {
+export interface ExportResult {
+  name: string;
+  bytes: Uint8Array | string;
+  type: string;
+  frames: number;
+  clips: ExportClip[];
+}
+
+/** Builds the file (no download): pure apart from the writers it calls. */
+export function buildExport(req: ExportRequest): ExportResult {
+  const { opts, body } = req;
+  const prep = prepareExport(req.frames, FPS, req.chips, req.selected, opts);
+  const name = exportFileName(prep, opts, req.chips.length);
+  const m = prep.motion;
+  if (opts.format === 'npz') {
+    const rest = req.motionRest ?? body?.restJoints;
+    if (!rest) throw new Error('exportMotion: NPZ needs the rest joints of the body the motion was made for, which did not load');
+    // a user's SMPL-H body (it carries a pose map) is the target; else the anthropometric reference
+    const target = body?.poseMap ? body.restJoints : referenceSkeleton();
+    const frames = mapFrames(smplhMap(rest, req.motionKind, target), m.frames);
+    const bytes = writeAmassNpz({ fps: m.fps, numFrames: m.numFrames, frames });
+    return { name, bytes, type: 'application/octet-stream', frames: m.numFrames, clips: prep.clips };
+  }
+  if (!body) throw new Error(`exportMotion: ${opts.format.toUpperCase()} needs the body, which did not load`);
+  const frames = body.poseMap ? mapFrames(body.poseMap, m.frames) : m.frames;
+  if (opts.format === 'bvh') {
+    const text = exportBvh({ jointNames: body.jointNames, parents: body.parents, restJoints: body.restJoints }, frames, m.fps, opts.bvhUnits);
+    return { name, bytes: text, type: 'text/plain', frames: m.numFrames, clips: prep.clips };
+  }
+  const whole: ExportClip = { name: opts.range === 'selected' ? 'selection' : 'timeline', start: 0, end: m.numFrames };
+  const labels = prep.chips.map((c) => c.label).join(', ');
+  const bytes = writeGlb({ body, frames, fps: m.fps, clips: [whole, ...prep.clips], sceneName: `MultiAct: ${labels || 'motion'}` });
+  return { name, bytes, type: 'model/gltf-binary', frames: m.numFrames, clips: [whole, ...prep.clips] };
+}
+
+function download(doc: Document, data: BlobPart, name: string, type: string): void {
   const url = URL.createObjectURL(new Blob([data], { type }));
-  const a = document.createElement('a');
+  const a = doc.createElement('a');
   a.href = url;
   a.download = name;
   a.style.display = 'none';
-  document.body.append(a);
+  doc.body.append(a);
   a.click();
   a.remove();
   setTimeout(() => URL.revokeObjectURL(url), 10000);
 }
 
-/** The skinned body under a Z-up -> Y-up root, and one clip with every frame. */
-export function buildAnimatedScene(body: Body, frames: Float32Array): { root: Group; clip: AnimationClip } {
-  const sb = new SkinnedBody(body);
-  const root = new Group();
-  root.name = 'multiact';
-  root.rotation.x = -Math.PI / 2; // the contracts' Z-up world in glTF's Y-up
-  root.add(sb.mesh);
-  const T = frames.length / 315;
-  const times = new Float32Array(T);
-  for (let t = 0; t < T; t++) times[t] = t / FPS;
-  const q = new Quaternion();
-  const prev = new Quaternion();
-  const tracks = [];
-  for (let j = 0; j < sb.bones.length; j++) {
-    const values = new Float32Array(4 * T);
-    for (let t = 0; t < T; t++) {
-      quaternionFrom6d(frames, t * 315 + 6 * j, q);
-      if (t > 0 && q.dot(prev.fromArray(values, 4 * (t - 1))) < 0) q.set(-q.x, -q.y, -q.z, -q.w); // no sign flips
-      q.toArray(values, 4 * t);
-    }
-    tracks.push(new QuaternionKeyframeTrack(`${sb.bones[j].name}.quaternion`, times, values));
-  }
-  const J = body.restJoints;
-  const pos = new Float32Array(3 * T);
-  for (let t = 0; t < T; t++) for (let c = 0; c < 3; c++) pos[3 * t + c] = J[c] + frames[t * 315 + 312 + c];
-  tracks.push(new VectorKeyframeTrack(`${sb.bones[0].name}.position`, times, pos));
-  return { root, clip: new AnimationClip('multiact', (T - 1) / FPS, tracks) };
-}
-
-export async function glbBytes(body: Body, frames: Float32Array): Promise<ArrayBuffer> {
-  const { root, clip } = buildAnimatedScene(body, frames);
-  const out = await new GLTFExporter().parseAsync(root, { binary: true, animations: [clip] });
-  if (!(out instanceof ArrayBuffer)) throw new Error('exportMotion: GLTFExporter did not return binary glTF');
-  return out;
-}
-
-/** Exports and downloads; returns the file name. */
-export async function exportMotion(kind: 'glb' | 'bvh' | 'npz', frames: Float32Array, body: Body | null, t: Timeline): Promise<string> {
-  const base = fileBase(t);
-  if (kind === 'glb') {
-    if (!body) throw new Error('exportMotion: GLB needs the body, which did not load');
-    download(await glbBytes(body, frames), `${base}.glb`, 'model/gltf-binary');
-    return `${base}.glb`;
-  }
-  if (kind === 'bvh') {
-    const skel = body
-      ? { jointNames: JOINT_NAMES, parents: body.parents, restJoints: body.restJoints }
-      : null;
-    if (!skel) throw new Error('exportMotion: BVH needs the body rest joints, which did not load');
-    download(exportBvh(skel, frames, FPS), `${base}.bvh`, 'text/plain');
-    return `${base}.bvh`;
-  }
-  download(writeAmassNpz({ fps: FPS, numFrames: frames.length / 315, frames }).slice(), `${base}.npz`, 'application/octet-stream');
-  return `${base}.npz`;
+/** Builds and downloads; returns what was written. */
+export function exportMotion(doc: Document, req: ExportRequest): ExportResult {
+  const r = buildExport(req);
+  download(doc, typeof r.bytes === 'string' ? r.bytes : r.bytes.slice(), r.name, r.type);
+  return r;
 }
