@@ -218,6 +218,8 @@ declare global {
       setFinish(s: FinishSettings): void;
       /** The timeline's motion as generated (before clean-up). */
       rawFrames(): number[];
+      /** The SMPL-H-layout reference skeleton NPZ export targets without a user body (core/smplhReference). */
+      smplhReference(height?: number): number[];
     };
   }
 }
@@ -247,6 +249,7 @@ window.__multiact = {
   finish: () => JSON.parse(JSON.stringify({ settings: app.finish, reports: app.finishReports })),
   setFinish: (s) => app.setFinish(s),
   rawFrames: () => Array.from(assemble(app.loop?.results() ?? [])),
+  smplhReference: (h) => Array.from(referenceSkeleton(h)),
 };
 
 if (import.meta.hot) import.meta.hot.dispose(() => { drop.dispose(); controls.dispose(); viewer.dispose(); app.client?.dispose(); });

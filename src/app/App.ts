@@ -100,8 +100,9 @@ export class App {
   private imported = false;
   /** The imported motion shown (page rest frames), while `imported`. */
   private importedFrames: Float32Array | null = null;
-  /** Rest joints of the body the bundle's motion is made for (its own body asset). */
-  private motionRest: Float32Array | null = null;
+  /** The body the bundle's motion is made for (its own body asset), and the one finishing uses. */
+  private motionBody: Body | null = null;
+  private finishedOn: Body | null = null;
   private exportDialog: ExportDialog | null = null;
   private scrubResume = false;
   private readonly viewer: Viewer;
@@ -127,14 +128,21 @@ export class App {
   private source: ModelSource | null = null;
   private readonly cleanups: (() => void)[] = [];
 
-  /** The body the motion is shown on; its rest joints and soles drive the finishing pass. */
+  /**
+   * The body the motion is shown on. Its rest joints and soles drive the finishing pass, unless it
+   * carries a pose map (a user's SMPL-H body under the rig's motion): the motion is finished on the
+   * body it was made for, then mapped.
+   */
   get body(): Body | null { return this.bodyValue; }
   set body(b: Body | null) {
     if (b === this.bodyValue) return;
     this.bodyValue = b;
+    const fb = b?.poseMap && this.motionBody ? this.motionBody : b;
+    if (fb === this.finishedOn && this.finisher) return;
+    this.finishedOn = fb;
     this.finisher = null;
     try {
-      if (b) this.finisher = new MotionFinisher(finishBodyOf(b));
+      if (fb) this.finisher = new MotionFinisher(finishBodyOf(fb));
     } catch (e) {
       this.status.warn('Clean-up is off: the body does not fit it', [(e as Error).message]);
     }
@@ -302,7 +310,8 @@ export class App {
   private async checkBody(m: Manifest): Promise<void> {
     const loaded = await this.opts.body.catch(() => null);
     if (!loaded) return; // the page already said why
-    this.motionRest = loaded.body.restJoints;
+    this.motionBody = loaded.body;
+    if (this.bodyValue?.poseMap) { const b = this.bodyValue; this.bodyValue = null; this.body = b; } // (finish on the rig body)
     if (!this.bodyValue) this.body = loaded.body; // (a user's SMPL-H body, set meanwhile, stays)
     const { bytes } = loaded;
     const mb = m.body;
@@ -567,7 +576,7 @@ export class App {
       const { exportMotion } = await import('./exportMotion');
       const r = exportMotion(this.win.document, {
         opts, frames: x.frames, chips: x.chips, selected: x.selected, body: this.body,
-        motionRest: this.motionRest, motionKind: this.manifest && !this.manifest.body ? 'smplh' : 'rig',
+        motionRest: this.motionBody?.restJoints ?? null, motionKind: this.manifest && !this.manifest.body ? 'smplh' : 'rig',
       });
       const line = `Exported ${r.name} (${r.frames} frames at ${opts.fps} fps${r.clips.length > 1 ? `, ${r.clips.length} animations` : ''}).`;
       this.status.info(line);

@@ -1,11 +1,14 @@
 /**
- * Export then import: NPZ (played back through the page's npz drop), BVH and GLB downloads;
- * a corrupt model file shows what failed and keeps the timeline.
+ * Export through the dialog (GLB checked by the Khronos validator, BVH in metres at 30 fps, NPZ in
+ * the AMASS layout read by numpy) and back (NPZ -> page -> NPZ); a user SMPL-H body under the same
+ * rest-frame mapping; a corrupt model file shows what failed and keeps the timeline.
  */
 import assert from 'node:assert/strict';
-import fs from 'node:fs';
 import { after, before, describe, it } from 'node:test';
+// @ts-expect-error no types
+import validator from 'gltf-validator';
 import { dropFile, hookReady, startApp } from './harness.mjs';
+import { exportVia, glbJson, loadNpy, npzMaxDiff, numpyFk, smplhTestBody } from './exportHelpers.mjs';
 import { openFresh, waitGenerated } from './appHelpers.mjs';
 
 /** The rotation a raw 6D stands for (Gram-Schmidt, as the viewer and the exporters read it). */
@@ -31,52 +34,124 @@ function motionDiff(a, b) {
   return m;
 }
 
-async function download(page, selector) {
-  const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 60_000 }), page.locator(selector).click()]);
-  const p = await dl.path();
-  return { name: dl.suggestedFilename(), bytes: fs.readFileSync(p) };
-}
-
-describe('export and errors', { timeout: 400_000 }, () => {
-  let app;
-  before(async () => { app = await startApp({ viewport: { width: 1280, height: 800 } }); });
+describe('export and errors', { timeout: 600_000 }, () => {
+  let app, npy;
+  before(async () => { npy = await loadNpy(); app = await startApp({ viewport: { width: 1280, height: 800 } }); });
   after(async () => { await app?.close(); });
 
-  it('exports NPZ (imports back to the same frames), BVH and GLB', async (t) => {
+  it('exports through the dialog: GLB (validator-clean, a clip per chip), BVH in metres at 30 fps, AMASS NPZ (upright on SMPL-H); NPZ -> page -> NPZ identical; choices remembered', async (t) => {
     const { page, errors } = await openFresh(app);
-    await page.locator('.palette-chip').nth(0).focus();
-    await page.keyboard.press('Enter');
-    await page.locator('.palette-chip').nth(3).focus();
-    await page.keyboard.press('Enter');
+    for (const label of ['stand', 'walk']) {
+      await page.locator(`.palette-chip[data-label="${label}"]`).focus();
+      await page.keyboard.press('Enter');
+    }
     await waitGenerated(page, 2);
     const gen = await page.evaluate(() => window.__multiact.frames());
     const n = gen.length / 315;
+    const standEnd = await page.evaluate(() => window.__multiact.app.spans[0].end);
 
-    const npz = await download(page, '.tb-npz');
-    assert.match(npz.name, /\.npz$/);
-    const bvh = await download(page, '.tb-bvh');
-    const text = bvh.bytes.toString('utf8');
-    assert.match(text, /^HIERARCHY\nROOT pelvis/);
-    assert.match(text, new RegExp(`\\nFrames: ${n}\\nFrame Time: 0.05\\n`));
-    assert.equal(text.trim().split('\n').length, text.split('MOTION')[0].split('\n').length + 2 + n);
-    const glb = await download(page, '.tb-glb');
-    assert.equal(glb.bytes.subarray(0, 4).toString('latin1'), 'glTF');
-    const jsonLen = glb.bytes.readUInt32LE(12);
-    const gltf = JSON.parse(glb.bytes.subarray(20, 20 + jsonLen).toString('utf8'));
-    assert.equal(gltf.skins?.length, 1);
-    assert.equal(gltf.skins[0].joints.length, 52);
-    assert.equal(gltf.animations?.length, 1);
+    // GLB, whole timeline, 20 fps
+    const glb = await exportVia(page, { format: 'glb', fps: '20', range: 'all', root: 'keep' });
+    assert.equal(glb.name, glb.shown, 'the dialog shows the name it writes');
+    assert.equal(glb.name, `multiact_stand-walk_${n}f-20fps.glb`);
+    const report = await validator.validateBytes(new Uint8Array(glb.bytes));
+    t.diagnostic(`GLB ${glb.bytes.length} B: validator ${report.issues.numErrors} errors, ${report.issues.numWarnings} warnings, ${report.issues.numInfos} infos`);
+    assert.equal(report.issues.numErrors, 0);
+    assert.equal(report.issues.numWarnings, 0, JSON.stringify(report.issues.messages.slice(0, 3)));
+    const gltf = glbJson(glb.bytes);
+    assert.equal(gltf.scenes[0].name, 'MultiAct: stand, walk');
+    assert.deepEqual(gltf.animations.map((a) => a.name), ['timeline', '1_stand', '2_walk']);
     assert.equal(gltf.animations[0].channels.length, 53, '52 rotations + root translation');
-    t.diagnostic(`${n} frames: npz ${npz.bytes.length} B, bvh ${bvh.bytes.length} B, glb ${glb.bytes.length} B`);
 
+    // the selected chip only, in place
+    await page.locator('.seg-chip').nth(1).click();
+    const sel = await exportVia(page, { format: 'glb', range: 'selected', root: 'inPlace' });
+    assert.match(sel.name, /^multiact_walk_chips2-2_\d+f-20fps_inplace\.glb$/);
+    assert.deepEqual(glbJson(sel.bytes).animations.map((a) => a.name), ['selection', '2_walk']);
+
+    // BVH in metres at 30 fps (slerp-resampled): human scale for Blender's default import
+    const bvh = await exportVia(page, { format: 'bvh', fps: '30', range: 'all', root: 'keep', bvhUnits: 'm' });
+    const text = bvh.bytes.toString('utf8');
+    const m30 = Math.floor(((n - 1) / 20) * 30 + 1e-6) + 1;
+    assert.equal(bvh.name, `multiact_stand-walk_${m30}f-30fps_m.bvh`);
+    assert.match(text, /^HIERARCHY\nROOT pelvis/);
+    assert.match(text, new RegExp(`\\nFrames: ${m30}\\nFrame Time: 0.03333\\n`));
+    const rootY = Number(text.trim().split('\n').at(-m30).split(' ')[1]);
+    t.diagnostic(`BVH (m): ${m30} frames at 30 fps, first frame pelvis height ${rootY} m`);
+    assert.ok(rootY > 0.6 && rootY < 1.2, `pelvis height ${rootY} is not in metres`);
+
+    // NPZ, 20 fps: the AMASS SMPL-H layout, upright on the reference SMPL-H skeleton
+    const npz = await exportVia(page, { format: 'npz', fps: '20' });
+    assert.equal(npz.name, `multiact_stand-walk_${n}f-20fps_smplh.npz`);
+    const ref = await page.evaluate(() => window.__multiact.smplhReference());
+    const fk = numpyFk(npz.bytes, ref);
+    assert.deepEqual(fk.shapes, { poses: [n, 156], trans: [n, 3], betas: [16], gender: [], mocap_framerate: [], dmpls: [n, 8] });
+    assert.equal(fk.gender, 'neutral');
+    assert.equal(fk.mocap_framerate, 20);
+    const standTilt = Math.max(...fk.root_tilt_deg.slice(0, standEnd));
+    const spine = [3, 6, 9].map((j) => Math.max(...fk.local_angle_deg.slice(0, standEnd).map((a) => a[j])));
+    t.diagnostic(`NPZ on SMPL-H: 'stand' frames 0..${standEnd}: root tilt at most ${standTilt.toFixed(1)} deg, spine1/2/3 bend at most ${spine.map((x) => x.toFixed(1)).join('/')} deg`);
+    assert.ok(standTilt < 10, `the standing root tilts ${standTilt} deg`);
+
+    // NPZ -> page -> NPZ
     await dropFile(page, '#stage', npz.bytes, npz.name);
     await page.waitForFunction((f) => /Playing/.test(window.__multiact.status().text) && window.__multiact.numFrames() === f, n, { timeout: 10_000 });
     const back = await page.evaluate(() => window.__multiact.frames());
-    assert.equal(back.length, gen.length);
     const maxDiff = motionDiff(back, gen);
-    t.diagnostic(`npz round trip: max |imported - generated| = ${maxDiff.toExponential(2)}`);
+    t.diagnostic(`npz import: max |imported - generated| = ${maxDiff.toExponential(2)}`);
     assert.ok(maxDiff < 1e-4, `imported frames differ by ${maxDiff}`);
+    const again = await exportVia(page, { format: 'npz' });
+    const rt = npzMaxDiff(npz.bytes, again.bytes, ['poses', 'trans', 'betas', 'dmpls', 'mocap_framerate']);
+    t.diagnostic(`NPZ -> page -> NPZ: max |difference| = ${rt.toExponential(2)}`);
+    assert.ok(rt < 1e-6, `re-exported NPZ differs by ${rt}`);
     await app.screenshot(page, 'app-exported-imported');
+
+    // the choices are remembered (BVH units among them)
+    await page.reload({ waitUntil: 'load' });
+    await hookReady(page, 'appReady');
+    await waitGenerated(page, 2);
+    await page.locator('.tb-export').click();
+    await page.locator('.export-dialog[open]').waitFor();
+    assert.equal(await page.locator('.export-dialog input[name="bvhUnits"][value="m"]').isChecked(), true);
+    assert.equal(await page.locator('.export-dialog input[name="format"][value="npz"]').isChecked(), true);
+    await app.screenshot(page, 'app-export-dialog');
+    await page.locator('.export-cancel').click();
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+
+  it('Load SMPL-H: a user body plays the motion through the same rest-frame mapping as the NPZ, upright', async (t) => {
+    const { page, errors } = await openFresh(app);
+    await page.locator('.palette-chip[data-label="stand"]').focus();
+    await page.keyboard.press('Enter');
+    await waitGenerated(page, 1);
+    const rest = await page.evaluate(() => window.__multiact.smplhReference(1.82)); // not the reference's 1.7 m
+    await page.locator('#smplh-file').setInputFiles({ name: 'test_smplh.npz', mimeType: 'application/octet-stream', buffer: smplhTestBody(npy, rest) });
+    await page.waitForFunction(() => /test_smplh/.test(window.__multiact.bodyName()), null, { timeout: 30_000 });
+    const npz = await exportVia(page, { format: 'npz', fps: '20', range: 'all', root: 'keep' });
+    const fk = numpyFk(npz.bytes, rest);
+    const T = fk.joints.length;
+    let worst = 0;
+    for (const k of [0, Math.floor(T / 2), T - 1]) {
+      const shown = await page.evaluate((f) => {
+        const v = window.__multiact.viewer, sb = v.skinnedBody;
+        sb.applyFrame(v.frames, f);
+        sb.mesh.updateMatrixWorld(true);
+        const p = sb.bones[0].position.clone(), out = [];
+        for (let j = 0; j < 52; j++) { sb.jointPosition(j, p); out.push(p.x, p.y, p.z); }
+        return out;
+      }, k);
+      for (let j = 0; j < 52; j++) for (let c = 0; c < 3; c++) worst = Math.max(worst, Math.abs(shown[3 * j + c] - fk.joints[k][j][c]));
+    }
+    const tilt = Math.max(...fk.root_tilt_deg);
+    t.diagnostic(`SMPL-H test body (1.82 m): viewer joints vs numpy FK of its NPZ: max ${worst.toExponential(2)} m; root tilt at most ${tilt.toFixed(1)} deg`);
+    assert.ok(worst < 1e-4, `viewer and NPZ disagree by ${worst} m`);
+    assert.ok(tilt < 10);
+    const minZ = Math.min(...fk.joints.map((fr) => Math.min(fr[10][2], fr[11][2])));
+    t.diagnostic(`lowest foot joint ${minZ.toFixed(3)} m above the floor`);
+    // finished (clean-up: ground) on the rig body, then mapped: the SMPL-H feet stay near the floor
+    assert.ok(minZ > -0.05 && minZ < 0.06, `the SMPL-H body's lowest foot joint is at ${minZ} m`);
+    await app.screenshot(page, 'app-smplh-test-body');
     assert.deepEqual(errors, []);
     await page.close();
   });
