@@ -140,10 +140,18 @@ function motionKind(): RestFrameKind {
 const smplh = embed ? null : new SmplhLoader(bar, {
   setBody: (b) => {
     // a user's SMPL-H body under our rig's motion: the rest-frame mapping (docs/contracts.md)
-    if (b !== defaultBody && defaultBody) b.poseMap = motionKind() === 'rig' ? smplhMap(defaultBody.restJoints, 'rig', b.restJoints) : undefined;
+    let unmapped = '';
+    if (b !== defaultBody && defaultBody) {
+      try {
+        b.poseMap = motionKind() === 'rig' ? smplhMap(defaultBody.restJoints, 'rig', b.restJoints) : undefined;
+      } catch (err) {
+        b.poseMap = undefined; // shown with the rig's rotations as they are
+        unmapped = ` Its rest frames could not be mapped (${describe(err)}): the motion is applied unmapped.`;
+      }
+    }
     viewer.setBody(b);
     app.body = b;
-    setStatus(`Body "${b.name}" (${b.positions.length / 3} vertices); the timeline and its motion are unchanged.`);
+    setStatus(`Body "${b.name}" (${b.positions.length / 3} vertices); the timeline and its motion are unchanged.${unmapped}`, unmapped ? 'error' : 'info');
   },
   fallbackBody: () => defaultBody,
 });
