@@ -5,6 +5,7 @@
  */
 import './style.css';
 import './app/app.css';
+import './app/phone.css';
 import { parseAmassNpz } from './core/amass';
 import { parseBodyAsset } from './core/bodyAsset';
 import type { Body } from './core/body';
@@ -22,6 +23,7 @@ import { FileDrop } from './viewer/FileDrop';
 import { PlayerControls } from './viewer/PlayerControls';
 import { Viewer } from './viewer/Viewer';
 import { earlyWorker } from './earlyWorker';
+import { MenuToggle } from './app/MenuToggle';
 
 const FPS = 20;
 const BUNDLE = 'models/';
@@ -31,6 +33,7 @@ const embed = params.get('embed') === '1';
 const backendParam = params.get('backend');
 const prefer: BackendPreference = backendParam === 'wasm' || backendParam === 'webgpu' ? backendParam : 'auto';
 if (embed) document.body.classList.add('embed');
+else new MenuToggle(byId<HTMLButtonElement>('menu-toggle'), document.body);
 
 function byId<T extends HTMLElement>(id: string): T {
   const e = document.getElementById(id);

@@ -82,6 +82,8 @@ export class App {
   history: History = emptyHistory();
   readonly states = new Map<string, SegmentState>();
   selection: string | null = null;
+  /** A narrow screen shows the inspector as a bottom sheet: open when a chip was picked on the timeline (not when one was just added). */
+  private sheetOpen = false;
   alternatives: Alternatives | null = null;
   loop: MultiActLoop | null = null;
   client: GeneratorClient | null = null;
@@ -265,7 +267,7 @@ export class App {
     });
     this.view = new TimelineView(els.timeline, m, {
       edit: (e) => this.edit(e),
-      select: (id) => { this.selection = id; this.render(); },
+      select: (id) => { this.selection = id; this.sheetOpen = id !== null; this.render(); },
       insert: (label, index) => this.insert(label, index),
     });
     if (this.opts.embed) this.view.root.classList.add('readonly');
@@ -275,6 +277,13 @@ export class App {
       alternatives: (id) => void this.runAlternatives(id),
       previewAlternative: (k) => this.previewAlternative(k),
       keepAlternative: (k) => this.keepAlternative(k),
+      close: () => {
+        const id = this.selection;
+        this.selection = null;
+        this.sheetOpen = false;
+        this.render();
+        if (id) this.view?.focusChip(id, false); // (back where the keyboard was; the chip stays unselected)
+      },
     });
     this.toolbar = new Toolbar(els.toolbar, this.opts.embed, {
       undo: () => this.undo(),
@@ -447,6 +456,7 @@ export class App {
     const seg = newSegment(this.timeline, m, label, randomSeed());
     this.edit({ kind: 'insert', index, segment: seg });
     this.selection = seg.id;
+    this.sheetOpen = false;
     this.render();
   }
 
@@ -637,7 +647,8 @@ export class App {
     this.scrub?.layout(total, this.viewer.numFrames, pxPerFrame);
     const i = this.timeline.segments.findIndex((s) => s.id === this.selection);
     const seg = i >= 0 ? this.timeline.segments[i] : null;
-    this.inspector?.show(seg, i, i > 0 ? this.timeline.segments[i - 1].label : null, seg ? this.states.get(seg.id) : undefined, modelOf(m, 'actor') !== undefined);
+    this.els.inspector.classList.toggle('has-selection', seg !== null && this.sheetOpen);
+    this.inspector?.show(seg, i, this.timeline.segments.length, i > 0 ? this.timeline.segments[i - 1].label : null, seg ? this.states.get(seg.id) : undefined, modelOf(m, 'actor') !== undefined);
     const fr = i >= 0 ? this.finishReports[i] : undefined;
     this.inspector?.showFinish(!seg ? '' : activeOptions(this.finish) === null ? 'Clean-up: off (shown as generated).'
       : fr ? `Clean-up: ${describeReport(fr, true).join(' \u00b7 ')}.` : '');

@@ -1,10 +1,13 @@
 /**
  * The inspector: the selected chip's label, style, duration and transition (typed), seed, and the
- * Resample / Alternatives / Remove actions. Every change goes out as one `Edit`.
+ * Resample / Alternatives / Remove actions, moving the chip earlier or later and -/+ on its length
+ * (so every edit has a button: a phone shows the inspector as a bottom sheet, where a finger cannot
+ * drag a chip's 7 px edge). Every change goes out as one `Edit`.
  */
 import { PAIR_SOURCE_TEXT, pairCount, pairSource, type Manifest } from '../core/manifest';
 import type { SegmentState } from '../core/multiact';
 import { MAX_TRANSITION, MIN_DURATION, maxDuration, transitionOf, type Edit, type Segment } from '../core/timeline';
+import { framesFromSeconds, framesNote, seconds } from './time';
 
 export interface InspectorEvents {
   edit(e: Edit): void;
@@ -13,6 +16,8 @@ export interface InspectorEvents {
   /** Preview alternative k (or null: back to the chip's own seed), keep it. */
   previewAlternative(k: number | null): void;
   keepAlternative(k: number): void;
+  /** Close the panel (deselect the chip). */
+  close(): void;
 }
 
 export class Inspector {
@@ -26,8 +31,9 @@ export class Inspector {
   private readonly seed: HTMLElement;
   private readonly alts: HTMLElement;
   private readonly finish: HTMLElement;
-  private readonly buttons: Record<'resample' | 'alternatives' | 'remove', HTMLButtonElement>;
+  private readonly buttons: Record<'resample' | 'alternatives' | 'remove' | 'earlier' | 'later' | 'shorter' | 'longer', HTMLButtonElement>;
   private seg: Segment | null = null;
+  private index = -1;
   private readonly help: HTMLElement;
 
   constructor(container: HTMLElement, private m: Manifest, private events: InspectorEvents) {
@@ -48,9 +54,11 @@ export class Inspector {
     this.style = el('select', 'insp-style');
     for (const s of m.styles) { const o = doc.createElement('option'); o.value = s; o.textContent = s; this.style.append(o); }
     this.duration = el('input', 'insp-duration');
-    this.duration.type = 'number'; this.duration.min = String(MIN_DURATION); this.duration.step = '1';
+    this.duration.type = 'number'; this.duration.min = seconds(MIN_DURATION, false); this.duration.step = '0.05';
+    this.duration.inputMode = 'decimal';
     this.transition = el('input', 'insp-transition');
-    this.transition.type = 'number'; this.transition.min = '0'; this.transition.max = String(MAX_TRANSITION); this.transition.step = '1';
+    this.transition.type = 'number'; this.transition.min = '0'; this.transition.max = seconds(MAX_TRANSITION, false); this.transition.step = '0.05';
+    this.transition.inputMode = 'decimal';
     this.transDefault = el('input', 'insp-trans-default');
     this.transDefault.type = 'checkbox';
     const defLabel = el('label', 'insp-check');
@@ -64,15 +72,27 @@ export class Inspector {
       resample: button('insp-resample', 'Resample', 'Draw new noise for this step (a different take of the same action)'),
       alternatives: button('insp-alts', 'Alternatives', 'Generate 4 takes of this step at once and pick one'),
       remove: button('insp-remove', 'Remove', 'Remove this chip (Delete)'),
+      earlier: button('insp-earlier', '\u25c0 Earlier', 'Move this chip one place earlier (Alt+Left)'),
+      later: button('insp-later', 'Later \u25b6', 'Move this chip one place later (Alt+Right)'),
+      shorter: button('insp-shorter', '\u2212', 'Shorter by 0.5 s (\u2212)'),
+      longer: button('insp-longer', '+', 'Longer by 0.5 s (+)'),
     };
-    row.append(this.buttons.resample, this.buttons.alternatives, this.buttons.remove);
+    this.buttons.shorter.setAttribute('aria-label', 'Shorter by 0.5 s');
+    this.buttons.longer.setAttribute('aria-label', 'Longer by 0.5 s');
+    row.append(this.buttons.earlier, this.buttons.later, this.buttons.resample, this.buttons.alternatives, this.buttons.remove);
+    const close = button('insp-close', 'Done', 'Close this panel (deselect the chip)');
+    close.addEventListener('click', () => this.events.close());
+    const head = el('div', 'insp-head');
+    head.append(this.title, close);
     this.alts = el('div', 'insp-alts-list');
     this.finish = el('p', 'insp-finish');
     const transWrap = el('span', 'insp-inline');
     transWrap.append(this.transition, defLabel);
-    this.root.append(this.title, this.note);
+    const durWrap = el('span', 'insp-inline');
+    durWrap.append(this.buttons.shorter, this.duration, this.buttons.longer);
+    this.root.append(head, this.note);
     if (m.styles.length > 1) this.root.append(field('Style', this.style));
-    this.root.append(field('Action frames', this.duration), field('Transition frames', transWrap), field('Seed', this.seed), row, this.alts, this.finish);
+    this.root.append(field('Action (s)', durWrap), field('Transition (s)', transWrap), field('Seed', this.seed), row, this.alts, this.finish);
     this.help = el('div', 'insp-help');
     const h = el('h2', 'side-title');
     h.textContent = 'Chip';
@@ -90,11 +110,11 @@ export class Inspector {
     this.duration.addEventListener('change', () => {
       const s = this.seg;
       if (!s) return;
-      const v = Math.round(Number(this.duration.value));
+      const v = framesFromSeconds(this.duration.value);
       const hi = maxDuration(transitionOf(s, this.m));
-      if (!Number.isFinite(v) || v < MIN_DURATION || v > hi) {
-        this.note.textContent = `Action frames must be ${MIN_DURATION}..${hi} (got ${this.duration.value}); kept ${s.duration}.`;
-        this.duration.value = String(s.duration);
+      if (v === null || v < MIN_DURATION || v > hi) {
+        this.note.textContent = `The action must last ${seconds(MIN_DURATION, false)} to ${seconds(hi)} (got ${this.duration.value || 'nothing'}); kept ${seconds(s.duration)}.`;
+        this.duration.value = seconds(s.duration, false);
         return;
       }
       this.patch({ duration: v });
@@ -102,10 +122,11 @@ export class Inspector {
     this.transition.addEventListener('change', () => {
       const s = this.seg;
       if (!s) return;
-      const v = Math.round(Number(this.transition.value));
-      if (!Number.isFinite(v) || v < 0 || v > Math.min(MAX_TRANSITION, maxDuration(0) - s.duration)) {
-        this.note.textContent = `Transition frames must be 0..${Math.min(MAX_TRANSITION, maxDuration(0) - s.duration)} (got ${this.transition.value}).`;
-        this.transition.value = String(transitionOf(s, this.m));
+      const v = framesFromSeconds(this.transition.value);
+      const hi = Math.min(MAX_TRANSITION, maxDuration(0) - s.duration);
+      if (v === null || v < 0 || v > hi) {
+        this.note.textContent = `The transition must last 0 to ${seconds(hi)} (got ${this.transition.value || 'nothing'}); kept ${seconds(transitionOf(s, this.m))}.`;
+        this.transition.value = seconds(transitionOf(s, this.m), false);
         return;
       }
       this.patch({ transition: v });
@@ -119,18 +140,35 @@ export class Inspector {
     this.buttons.resample.addEventListener('click', () => { if (this.seg) this.events.resample(this.seg.id); });
     this.buttons.alternatives.addEventListener('click', () => { if (this.seg) this.events.alternatives(this.seg.id); });
     this.buttons.remove.addEventListener('click', () => { if (this.seg) this.events.edit({ kind: 'remove', id: this.seg.id }); });
+    const move = (d: number) => { if (this.seg) this.events.edit({ kind: 'move', id: this.seg.id, to: this.index + d }); };
+    this.buttons.earlier.addEventListener('click', () => move(-1));
+    this.buttons.later.addEventListener('click', () => move(1));
+    const resize = (d: number) => {
+      const s = this.seg;
+      if (!s) return;
+      const v = Math.max(MIN_DURATION, Math.min(maxDuration(transitionOf(s, this.m)), s.duration + d));
+      if (v !== s.duration) this.patch({ duration: v });
+    };
+    this.buttons.shorter.addEventListener('click', () => resize(-10));
+    this.buttons.longer.addEventListener('click', () => resize(10));
   }
 
   private patch(p: Extract<Edit, { kind: 'update' }>['patch']): void {
     if (this.seg) this.events.edit({ kind: 'update', id: this.seg.id, patch: p });
   }
 
-  show(seg: Segment | null, index: number, prevLabel: string | null, state: SegmentState | undefined, firstIsActor: boolean): void {
+  show(seg: Segment | null, index: number, count: number, prevLabel: string | null, state: SegmentState | undefined, firstIsActor: boolean): void {
     const changed = seg?.id !== this.seg?.id;
     this.seg = seg;
+    this.index = index;
     this.root.hidden = seg === null;
     this.help.hidden = seg !== null;
     if (!seg) return;
+    this.buttons.earlier.disabled = index <= 0;
+    this.buttons.later.disabled = index >= count - 1;
+    const hi = maxDuration(transitionOf(seg, this.m));
+    this.buttons.shorter.disabled = seg.duration <= MIN_DURATION;
+    this.buttons.longer.disabled = seg.duration >= hi;
     if (changed) this.alts.replaceChildren();
     this.title.textContent = `${index + 1}. ${seg.label}`;
     const source = prevLabel === null ? 'unknown' : pairSource(this.m, prevLabel, seg.label);
@@ -143,10 +181,12 @@ export class Inspector {
           : prevLabel ? `${prevLabel} \u2192 ${seg.label}: ${PAIR_SOURCE_TEXT[source]} (${pairCount(this.m, prevLabel, seg.label)} training window(s)).` : '';
     if (state === 'error') this.note.textContent += ' This step failed; see the status line.';
     this.style.value = seg.style;
-    this.duration.max = String(maxDuration(transitionOf(seg, this.m)));
-    if (this.root.ownerDocument.activeElement !== this.duration) this.duration.value = String(seg.duration);
+    this.duration.max = seconds(hi, false);
+    if (this.root.ownerDocument.activeElement !== this.duration) this.duration.value = seconds(seg.duration, false);
+    this.duration.title = `${framesNote(seg.duration)} (${seconds(MIN_DURATION)} to ${seconds(hi)})`;
     const tr = transitionOf(seg, this.m);
-    if (this.root.ownerDocument.activeElement !== this.transition) this.transition.value = String(tr);
+    if (this.root.ownerDocument.activeElement !== this.transition) this.transition.value = seconds(tr, false);
+    this.transition.title = `${framesNote(tr)}${seg.transition === undefined ? ', this pair\'s default' : ''}`;
     this.transition.disabled = index === 0 && firstIsActor;
     this.transDefault.checked = seg.transition === undefined;
     this.seed.textContent = String(seg.seed);

@@ -66,7 +66,11 @@ export class TimelineView {
     this.track.setAttribute('aria-label', 'Timeline');
     this.track.setAttribute('aria-orientation', 'horizontal');
     this.empty = this.el('div', 'timeline-empty');
-    this.empty.textContent = 'Drag actions here (or focus one and press Enter) to build a sequence';
+    const fine = this.el('span', 'empty-fine');
+    fine.textContent = 'Drag actions here (or focus one and press Enter) to build a sequence';
+    const touch = this.el('span', 'empty-touch');
+    touch.textContent = 'Tap an action to add it, or drag it here';
+    this.empty.append(fine, touch);
     this.marker = this.el('div', 'timeline-marker');
     this.marker.hidden = true;
     this.track.append(this.empty, this.marker);
@@ -144,9 +148,12 @@ export class TimelineView {
     }
   }
 
-  focusChip(id: string): void {
-    this.chips.get(id)?.chip.focus();
+  /** Focuses chip `id`; focusing selects it unless `select` is false (closing the inspector). */
+  focusChip(id: string, select = true): void {
+    this.quietFocus = !select;
+    try { this.chips.get(id)?.chip.focus(); } finally { this.quietFocus = false; }
   }
+  private quietFocus = false;
 
   private makeChip(id: string): ChipEls {
     const wrap = this.el('div', 'seg');
@@ -186,7 +193,7 @@ export class TimelineView {
       this.drag = { kind: 'move', id, pointerId: ev.pointerId, x0: ev.clientX, started: false, index: null };
     });
     chip.addEventListener('keydown', (ev) => this.onKey(id, ev));
-    chip.addEventListener('focus', () => { if (this.model?.selection !== id) this.events.select(id); });
+    chip.addEventListener('focus', () => { if (!this.quietFocus && this.model?.selection !== id) this.events.select(id); });
     return { wrap, trans, chip, name, info, remove, handle };
   }
 

@@ -37,12 +37,12 @@ describe('chip editing', { timeout: 400_000 }, () => {
 
     // Type a duration in the inspector (chip 2 is selected by the edge drag's chip).
     await page.locator('.seg-chip').nth(1).click();
-    await page.locator('.insp-duration').fill('33');
+    await page.locator('.insp-duration').fill('1.65'); // seconds: 33 frames
     await page.locator('.insp-duration').press('Enter');
     await page.waitForFunction(() => window.__multiact.timeline().segments[1].duration === 33, null, { timeout: 5_000 });
-    await page.locator('.insp-duration').fill('2');
+    await page.locator('.insp-duration').fill('0.1');
     await page.locator('.insp-duration').press('Enter');
-    assert.match(await page.locator('.insp-note').textContent(), /Action frames must be 8\.\.\d+ \(got 2\)/);
+    assert.match(await page.locator('.insp-note').textContent(), /The action must last 0\.4 to [\d.]+ s \(got 0\.1\); kept 1\.65 s/);
     assert.equal((await seg())[1].duration, 33);
     await waitGenerated(page, 3);
 

@@ -90,11 +90,15 @@ export async function startServer(dir) {
   };
 }
 
-/** Headless Chromium with a fresh profile directory (removed by close()). */
-export async function launchBrowser(viewport = { width: 1000, height: 720 }) {
+/**
+ * Headless Chromium with a fresh profile directory (removed by close()). `touch: true` emulates a
+ * phone: touch events, `pointer: coarse`, a mobile viewport (no hover, no mouse).
+ */
+export async function launchBrowser(viewport = { width: 1000, height: 720 }, { touch = false } = {}) {
   const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'multiact-e2e-'));
   const context = await chromium.launchPersistentContext(userDataDir, {
     executablePath: CHROMIUM, headless: true, args: CHROMIUM_ARGS, viewport, deviceScaleFactor: 1,
+    ...(touch ? { hasTouch: true, isMobile: true } : {}),
   });
   return {
     context,
@@ -118,7 +122,7 @@ export async function hookReady(page, what = 'ready') {
 export async function startApp(opts = {}) {
   const server = await startServer();
   let browser;
-  try { browser = await launchBrowser(opts.viewport); } catch (e) { await server.stop(); throw e; }
+  try { browser = await launchBrowser(opts.viewport, { touch: opts.touch }); } catch (e) { await server.stop(); throw e; }
   const pages = [];
   return {
     url: server.url,
