@@ -24,6 +24,7 @@ import { PlayerControls } from './viewer/PlayerControls';
 import { Viewer } from './viewer/Viewer';
 import { earlyWorker } from './earlyWorker';
 import { MenuToggle } from './app/MenuToggle';
+import { wireSkipLinks } from './app/skipLinks';
 
 const FPS = 20;
 const BUNDLE = 'models/';
@@ -34,6 +35,8 @@ const backendParam = params.get('backend');
 const prefer: BackendPreference = backendParam === 'wasm' || backendParam === 'webgpu' ? backendParam : 'auto';
 if (embed) document.body.classList.add('embed');
 else new MenuToggle(byId<HTMLButtonElement>('menu-toggle'), document.body);
+wireSkipLinks(document);
+byId('open-npz').addEventListener('click', () => byId<HTMLInputElement>('motion-file').click());
 
 function byId<T extends HTMLElement>(id: string): T {
   const e = document.getElementById(id);

@@ -17,7 +17,7 @@ import {
 } from '../core/modelRegistry';
 import { decodeRaw } from '../core/shareLink';
 import './modelBar.css';
-import { elementMaker } from './dom';
+import { elementMaker, fileButton } from './dom';
 
 export interface StartChoice {
   folder: ModelFolder;
@@ -145,14 +145,13 @@ export class ModelPicker {
     const go = el('button', 'button secondary model-go', 'Open');
     go.type = 'button';
     go.hidden = true;
-    const fileLabel = el('label', 'button secondary model-local', 'Open local model\u2026');
-    fileLabel.title = 'Pick manifest.json and macvae.onnx of a converted model folder (they stay on this machine)';
     this.fileInput = el('input', 'visually-hidden model-files');
     this.fileInput.type = 'file';
     this.fileInput.multiple = true;
     this.fileInput.accept = '.json,.onnx,.bin,application/json,application/octet-stream';
     this.fileInput.id = 'model-files';
-    fileLabel.htmlFor = this.fileInput.id;
+    const fileLabel = fileButton(doc, 'button secondary model-local', 'Open local model\u2026', this.fileInput);
+    fileLabel.title = 'Pick manifest.json and macvae.onnx of a converted model folder (they stay on this machine)';
     this.msg = el('span', 'model-msg');
     this.msg.setAttribute('role', 'status');
     this.root.append(lab, this.select, this.urlInput, go, fileLabel, this.fileInput, this.msg);

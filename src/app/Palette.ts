@@ -1,6 +1,7 @@
 /**
  * The palette: one chip per manifest label (labels never come from code). A chip is dragged onto
- * the timeline with a pointer (mouse, pen or touch), or added with Enter/Space/click.
+ * the timeline with a pointer (mouse, pen or touch), or added with Enter/Space/click. One Tab stop
+ * (roving tabindex): the arrow keys, Home and End move between the chips.
  */
 import type { Manifest } from '../core/manifest';
 import { labelColor } from './colors';
@@ -51,10 +52,37 @@ export class Palette {
         if (ev.key === 'Enter' || ev.key === ' ') {
           ev.preventDefault();
           events.add(label);
+        } else if (!ev.altKey && !ev.ctrlKey && !ev.metaKey && this.onArrow(chip, ev.key)) {
+          ev.preventDefault();
+          ev.stopPropagation();
         }
       });
+      chip.addEventListener('focus', () => this.setCurrent(chip));
+      chip.tabIndex = this.root.childElementCount === 0 ? 0 : -1;
       this.root.append(chip);
     }
     container.append(this.root);
+  }
+
+  private get chips(): HTMLElement[] {
+    return Array.from(this.root.children) as HTMLElement[];
+  }
+
+  /** The chip that Tab lands on: the one focused last. */
+  private setCurrent(chip: HTMLElement): void {
+    for (const c of this.chips) c.tabIndex = c === chip ? 0 : -1;
+  }
+
+  private onArrow(chip: HTMLElement, key: string): boolean {
+    const all = this.chips;
+    const i = all.indexOf(chip);
+    const j = key === 'ArrowRight' || key === 'ArrowDown' ? i + 1 : key === 'ArrowLeft' || key === 'ArrowUp' ? i - 1
+      : key === 'Home' ? 0 : key === 'End' ? all.length - 1 : null;
+    if (j === null) return false;
+    const next = all[Math.max(0, Math.min(all.length - 1, j))];
+    this.setCurrent(next);
+    next.focus();
+    next.scrollIntoView?.({ block: 'nearest', inline: 'nearest' });
+    return true;
   }
 }

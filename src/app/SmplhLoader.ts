@@ -13,7 +13,7 @@ import type { Body } from '../core/body';
 import { BodyStore } from '../core/bodyStore';
 import { show } from '../core/manifest';
 import { parseSmplhNpz, type SmplhBody } from '../core/smplh';
-import { elementMaker } from './dom';
+import { elementMaker, fileButton } from './dom';
 
 export interface SmplhLoaderHost {
   /** Show the body in the viewer (keeps the motion). */
@@ -45,13 +45,12 @@ export class SmplhLoader {
     this.root = el('div', 'smplh-loader');
     this.root.setAttribute('role', 'group');
     this.root.setAttribute('aria-label', 'Body');
-    const label = el('label', 'button secondary smplh-load', 'Load SMPL-H\u2026');
-    label.title = 'Your SMPL-H model .npz (e.g. smplh/male/model.npz from MANO, or an smplx-style npz). It stays in this browser.';
     this.input = el('input', 'visually-hidden smplh-file');
     this.input.type = 'file';
     this.input.accept = '.npz,application/octet-stream';
     this.input.id = 'smplh-file';
-    label.htmlFor = this.input.id;
+    const label = fileButton(doc, 'button secondary smplh-load', 'Load SMPL-H\u2026', this.input);
+    label.title = 'Your SMPL-H model .npz (e.g. smplh/male/model.npz from MANO, or an smplx-style npz). It stays in this browser.';
     const keepLabel = el('label', 'smplh-keep');
     this.keep = el('input', 'smplh-keep-box');
     this.keep.type = 'checkbox';

@@ -2,8 +2,9 @@
  * The timeline strip: chips laid out on the frame axis (width = frames), the generated transition
  * drawn before each chip, segment states, unseen-pair marks. Pointer gestures (mouse, pen, touch):
  * drag a palette chip in, drag a chip to reorder, drag a chip's right edge to change its duration.
- * Keyboard on a focused chip: Left/Right select, Alt+Left/Right (or Ctrl) move, Delete remove,
- * + / - change the duration by 10 frames, Enter open in the inspector.
+ * Keyboard on a focused chip: Left/Right select, Alt+Left/Right (or Ctrl) move (focus stays on the
+ * moved chip), Delete remove, + / - change the duration by 10 frames (0.5 s). The strip is one Tab
+ * stop (roving tabindex: the selected chip, else the one focused last, else the first).
  *
  * It only renders what it is given and reports intents: edits go out through `edit`, the drag in
  * progress is ephemeral state kept here (never in the timeline or its history).
@@ -13,6 +14,7 @@ import type { SegmentState } from '../core/multiact';
 import { maxDuration, MIN_DURATION, transitionOf, type Edit, type Timeline } from '../core/timeline';
 import { labelColor } from './colors';
 import type { Span } from './layout';
+import { framesNote, seconds } from './time';
 
 export interface TimelineViewEvents {
   edit(e: Edit): void;
@@ -40,6 +42,8 @@ interface ChipEls {
   chip: HTMLElement;
   name: HTMLElement;
   info: HTMLElement;
+  /** State and position, for screen readers only. */
+  sr: HTMLElement;
   remove: HTMLButtonElement;
   handle: HTMLElement;
 }
@@ -64,7 +68,6 @@ export class TimelineView {
     this.track = this.el('div', 'timeline-track');
     this.track.setAttribute('role', 'listbox');
     this.track.setAttribute('aria-label', 'Timeline');
-    this.track.setAttribute('aria-orientation', 'horizontal');
     this.empty = this.el('div', 'timeline-empty');
     const fine = this.el('span', 'empty-fine');
     fine.textContent = 'Drag actions here (or focus one and press Enter) to build a sequence';
@@ -98,7 +101,17 @@ export class TimelineView {
     this.model = model;
     const { timeline, spans, states, selection, pxPerFrame } = model;
     this.empty.hidden = timeline.segments.length > 0;
+    // (a listbox must hold options: an empty strip is a plain group)
+    this.track.setAttribute('role', timeline.segments.length > 0 ? 'listbox' : 'group');
+    if (timeline.segments.length > 0) this.track.setAttribute('aria-orientation', 'horizontal');
+    else this.track.removeAttribute('aria-orientation');
     const alive = new Set<string>();
+    const ids = timeline.segments.map((x) => x.id);
+    const stop = selection !== null && ids.includes(selection) ? selection
+      : this.lastFocused !== null && ids.includes(this.lastFocused) ? this.lastFocused : ids[0];
+    // A focused chip that the re-ordering below moves in the DOM would lose focus: give it back.
+    const active = this.doc.activeElement;
+    const focusedId = [...this.chips].find(([, c]) => c.chip === active)?.[0] ?? null;
     timeline.segments.forEach((seg, i) => {
       alive.add(seg.id);
       let c = this.chips.get(seg.id);
@@ -114,11 +127,13 @@ export class TimelineView {
       c.chip.style.setProperty('--chip-color', labelColor(this.m, seg.label));
       c.name.textContent = seg.label;
       const st = states.get(seg.id) ?? 'pending';
-      c.info.textContent = `${(dur / 20).toFixed(1)} s${seg.style && this.m.styles.length > 1 ? ` \u00b7 ${seg.style}` : ''}`;
+      c.info.textContent = `${seconds(dur)}${seg.style && this.m.styles.length > 1 ? ` \u00b7 ${seg.style}` : ''}`;
       c.wrap.dataset.state = st;
       c.chip.setAttribute('aria-selected', String(selection === seg.id));
-      c.chip.setAttribute('aria-label', `${i + 1}: ${seg.label}, ${dur} frames, ${STATE_TEXT[st]}`);
-      c.chip.tabIndex = selection === seg.id || (selection === null && i === 0) ? 0 : -1;
+      // (the accessible name is the visible text and then this, as WCAG 2.5.3 asks)
+      c.sr.textContent = `, step ${i + 1} of ${timeline.segments.length}, ${STATE_TEXT[st]}`;
+      c.chip.title = `${seg.label}: ${framesNote(dur)}`;
+      c.chip.tabIndex = seg.id === stop ? 0 : -1;
       const prev = i > 0 ? timeline.segments[i - 1].label : null;
       const source = prev === null ? 'unknown' : pairSource(this.m, prev, seg.label);
       const unseen = source === 'never';
@@ -146,6 +161,7 @@ export class TimelineView {
         prevEl = w;
       }
     }
+    if (focusedId !== null && this.doc.activeElement !== this.chips.get(focusedId)?.chip) this.focusChip(focusedId, false);
   }
 
   /** Focuses chip `id`; focusing selects it unless `select` is false (closing the inspector). */
@@ -154,6 +170,8 @@ export class TimelineView {
     try { this.chips.get(id)?.chip.focus(); } finally { this.quietFocus = false; }
   }
   private quietFocus = false;
+  /** The chip focused last (the strip's Tab stop when none is selected). */
+  private lastFocused: string | null = null;
 
   private makeChip(id: string): ChipEls {
     const wrap = this.el('div', 'seg');
@@ -164,16 +182,20 @@ export class TimelineView {
     const name = this.el('span', 'seg-name');
     const info = this.el('span', 'seg-info');
     const dot = this.el('span', 'seg-state');
+    const sr = this.el('span', 'visually-hidden');
     const remove = this.el('button', 'seg-remove');
     remove.type = 'button';
     remove.textContent = '\u00d7';
     remove.title = 'Remove (Delete)';
     remove.setAttribute('aria-label', 'Remove');
+    // a pointer shortcut beside the chip (not inside the option: no nested control); keyboard and
+    // screen reader users have Delete, touch users the inspector's Remove
     remove.tabIndex = -1;
+    remove.setAttribute('aria-hidden', 'true');
     const handle = this.el('div', 'seg-handle');
     handle.title = 'Drag to change the duration';
-    chip.append(dot, name, info, remove, handle);
-    wrap.append(trans, chip);
+    chip.append(dot, name, info, sr, handle);
+    wrap.append(trans, chip, remove);
     remove.addEventListener('pointerdown', (ev) => ev.stopPropagation());
     remove.addEventListener('click', (ev) => { ev.stopPropagation(); this.events.edit({ kind: 'remove', id }); });
     handle.addEventListener('pointerdown', (ev) => {
@@ -193,8 +215,11 @@ export class TimelineView {
       this.drag = { kind: 'move', id, pointerId: ev.pointerId, x0: ev.clientX, started: false, index: null };
     });
     chip.addEventListener('keydown', (ev) => this.onKey(id, ev));
-    chip.addEventListener('focus', () => { if (!this.quietFocus && this.model?.selection !== id) this.events.select(id); });
-    return { wrap, trans, chip, name, info, remove, handle };
+    chip.addEventListener('focus', () => {
+      this.lastFocused = id;
+      if (!this.quietFocus && this.model?.selection !== id) this.events.select(id);
+    });
+    return { wrap, trans, chip, name, info, sr, remove, handle };
   }
 
   /** Begins dragging a new chip of `label` from the palette. */

@@ -9,3 +9,18 @@ export function elementMaker(doc: Document): ElementMaker {
     return e;
   };
 }
+
+/**
+ * A button that opens a hidden file input (the input itself takes no Tab stop: a focused
+ * visually-hidden input shows no focus ring). Click, Enter and Space open the file chooser.
+ */
+export function fileButton(doc: Document, cls: string, text: string, input: HTMLInputElement): HTMLButtonElement {
+  const b = doc.createElement('button');
+  b.type = 'button';
+  b.className = cls;
+  b.textContent = text;
+  input.tabIndex = -1;
+  input.setAttribute('aria-hidden', 'true');
+  b.addEventListener('click', () => input.click());
+  return b;
+}
