@@ -8,7 +8,7 @@
 import './earlyWorker';
 
 import('./main').catch((err: unknown) => {
-  const status = document.getElementById('status');
+  const status = document.getElementById('gen-status');
   if (status) {
     status.textContent = `The page's code did not load (${err instanceof Error ? err.message : String(err)}). Reload to try again.`;
     status.classList.add('error');

@@ -12,6 +12,7 @@ import type { Body } from './core/body';
 import type { Motion } from './core/motion';
 import { resampleMotion } from './core/resample';
 import { App } from './app/App';
+import { StatusLine } from './app/StatusLine';
 import { chooseStartModel, ModelPicker, type LocalPick } from './app/ModelPicker';
 import { SmplhLoader } from './app/SmplhLoader';
 import { encodeShareLink } from './core/shareLink';
@@ -46,16 +47,24 @@ function byId<T extends HTMLElement>(id: string): T {
 
 performance.mark('main:eval');
 const stage = byId<HTMLDivElement>('stage');
-const statusEl = byId<HTMLParagraphElement>('status');
+/** The page's one status area: the viewer's messages (body, played file) and the app's. */
+const status = new StatusLine(byId('gen-status'));
 const viewer = new Viewer(stage, { fps: FPS, loop: true, follow: true, autoplay: true });
 performance.mark('main:viewer');
 const controls = new PlayerControls(byId('controls'), viewer);
 
-/** Visible status line; textContent only (file names and messages are never parsed as HTML). */
-function setStatus(text: string, kind: 'info' | 'error' = 'info'): void {
-  statusEl.textContent = text;
-  statusEl.classList.toggle('error', kind === 'error');
+/** A viewer-level message (textContent only: file names and messages are never parsed as HTML). */
+function setStatus(topic: 'page' | 'body' | 'file', text: string, kind: 'info' | 'error' = 'info'): void {
+  status.say(topic, kind, text);
 }
+// "The body in its rest pose" ends when a motion is shown.
+// An unknown ?backend= is said, not ignored silently.
+if (backendParam !== null && backendParam !== 'auto' && prefer === 'auto') {
+  status.notice('The address could not be used in full', [
+    `?backend=${JSON.stringify(backendParam.slice(0, 40))} is not "wasm" or "webgpu"; the model runs on the fastest backend available`,
+  ]);
+}
+for (const t of ['motion', 'append'] as const) viewer.on(t, () => { if (viewer.numFrames > 0) status.expire('body'); });
 
 function describe(err: unknown): string {
   return err instanceof Error ? err.message : String(err);
@@ -75,13 +84,13 @@ function playNpz(bytes: Uint8Array, name: string): Motion {
   app.showImported();
   viewer.setMotion(motion);
   const from = parsed.fps === FPS ? '' : ` (resampled from ${+parsed.fps.toFixed(3)} fps)`;
-  setStatus(`Playing "${name}": ${motion.numFrames} frames, ${(motion.numFrames / FPS).toFixed(2)} s at ${FPS} fps${from}. Edit the timeline to return to it.`);
+  setStatus('file', `Playing "${name}": ${motion.numFrames} frames, ${(motion.numFrames / FPS).toFixed(2)} s at ${FPS} fps${from}. Edit the timeline to return to it.`);
   return motion;
 }
 
 const drop = new FileDrop(stage, byId<HTMLInputElement>('motion-file'),
   (bytes, name) => { playNpz(bytes, name); },
-  (err, name) => setStatus(`Could not play "${name}": ${describe(err)}. The previous motion is still playing.`, 'error'));
+  (err, name) => setStatus('file', `Could not play "${name}": ${describe(err)}. The previous motion is still playing.`, 'error'));
 // Files dropped anywhere on the page are ours, never a navigation away from it.
 for (const type of ['dragover', 'drop']) window.addEventListener(type, (e) => e.preventDefault());
 
@@ -104,18 +113,17 @@ async function start(): Promise<void> {
     body = parseBodyAsset(bytes);
   } catch (err) {
     resolveBody(null);
-    setStatus(`Could not load the body (${bodyUrl}): ${describe(err)}`, 'error');
+    setStatus('page', `Could not load the body (${bodyUrl}): ${describe(err)}`, 'error');
     throw err;
   }
   viewer.setBody(body);
   defaultBody = body;
   resolveBody({ body, bytes });
-  const fell = c.problems.length ? `${c.problems.join('; ')}. ` : '';
-  setStatus(`${fell}Body "${body.name}" (${body.positions.length / 3} vertices) in its rest pose. Drop an AMASS .npz on the view, or open one, to play it.`, fell ? 'error' : 'info');
+  if (viewer.numFrames === 0) setStatus('body', `Body "${body.name}" (${body.positions.length / 3} vertices) in its rest pose. Add an action, or drop an AMASS .npz on the view to play it.`);
   await smplh?.restore();
   const motionUrl = params.get('motion');
   if (motionUrl) {
-    try { playNpz(await fetchBytes(motionUrl), motionUrl); } catch (err) { setStatus(`Could not play ${motionUrl}: ${describe(err)}`, 'error'); }
+    try { playNpz(await fetchBytes(motionUrl), motionUrl); } catch (err) { setStatus('file', `Could not play ${motionUrl}: ${describe(err)}`, 'error'); }
   }
 }
 
@@ -123,7 +131,7 @@ const els = {
   stage, palette: byId('palette'), timeline: byId('timeline'), inspector: byId('inspector'),
   toolbar: byId('toolbar'), status: byId('gen-status'), now: byId('now'),
 };
-let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, source: choice.then((c) => c.source), worker: earlyWorker });
+let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, status, source: choice.then((c) => c.source), worker: earlyWorker });
 
 // The model and body bar (not in the embed widget): model picker, "Load SMPL-H".
 const bar = document.createElement('div');
@@ -135,7 +143,7 @@ const smplh = embed ? null : new SmplhLoader(bar, {
   setBody: (b) => {
     viewer.setBody(b);
     app.body = b;
-    setStatus(`Body "${b.name}" (${b.positions.length / 3} vertices); the timeline and its motion are unchanged.`);
+    setStatus('body', `Body "${b.name}" (${b.positions.length / 3} vertices); the timeline and its motion are unchanged.`);
   },
   fallbackBody: () => defaultBody,
 });
@@ -155,7 +163,7 @@ function afterStart(): void {
 function openLocal(pick: LocalPick): void {
   const keep = app.timeline;
   app.dispose();
-  app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: Promise.resolve(null), els, source: Promise.resolve(pick.source), initialTimeline: keep.segments.length ? keep : undefined });
+  app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: Promise.resolve(null), els, status, source: Promise.resolve(pick.source), initialTimeline: keep.segments.length ? keep : undefined });
   app.body = smplh?.current ?? viewer.body;
   appReady = app.start().then(afterStart);
 }
@@ -170,7 +178,7 @@ viewer.holdDrawing(app.generatorUnderway, 1000);
 // viewer adds it itself once the first generated frame is on screen.
 void appReady.then(() => { if (!app.loop || app.timeline.segments.length === 0) viewer.enhance(); });
 void choice.then((c) => {
-  if (c.problems.length) setStatus(`${c.problems.join('; ')}.`, 'error');
+  if (c.problems.length) setStatus('page', `${c.problems.join('; ')}.`, 'error');
   if (embed) return;
   picker = new ModelPicker(modelSlot, {
     shareFragment: () => encodeShareLink(app.timeline, app.finish),
@@ -221,7 +229,11 @@ window.__multiact = {
   frame: () => viewer.frame,
   numFrames: () => viewer.numFrames,
   playing: () => viewer.playing,
-  status: () => ({ text: statusEl.textContent ?? '', error: statusEl.classList.contains('error') }),
+  status: () => {
+    // the viewer-level message (played file, body, page problems): the newest live one
+    const m = status.of('file') ?? status.of('page') ?? status.of('body');
+    return { text: m?.text ?? '', error: m?.kind === 'error' };
+  },
   genStatus: () => ({ text: byId('gen-status').querySelector('.status-main')?.textContent ?? '', kind: app.status.kind, notice: app.status.noticeText }),
   timeline: () => JSON.parse(JSON.stringify(app.timeline)),
   states: () => Object.fromEntries(app.states),

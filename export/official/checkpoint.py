@@ -1,13 +1,14 @@
 """Loading and checking an official MultiAct checkpoint (`last.pkl`, a torch.save'd state dict of
 DataParallel(CVAE): keys `module.<name>`; a prefix-free dict is accepted too).
 
-Every failure raises CheckpointError with what is wrong: not a file, not loadable by torch.load,
+Every failure raises CheckpointError with what is wrong: not a file, not a PyTorch checkpoint,
 not a state dict, missing / unexpected keys, wrong shapes, or a decoder positional-encoding buffer
 that differs from the official formula.
 """
 
 from __future__ import annotations
 
+import pickle
 import re
 from collections.abc import Mapping
 from pathlib import Path
@@ -25,6 +26,11 @@ class CheckpointError(ValueError):
     """An official checkpoint that cannot be used, with the reason."""
 
 
+def _first_line(e: Exception) -> str:
+    text = str(e).splitlines()[0] if str(e) else ""
+    return text if "weights_only" not in text else "not a torch file"
+
+
 def _listing(keys: list[str]) -> str:
     more = f" ... and {len(keys) - _SHOW} more" if len(keys) > _SHOW else ""
     return ", ".join(keys[:_SHOW]) + more
@@ -37,9 +43,15 @@ def load_state_dict(path: Path) -> dict[str, torch.Tensor]:
         raise CheckpointError(f"checkpoint: {path} is not a file")
     try:
         obj = torch.load(path, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError as e:
+        # A pickle of other Python objects (torch's own text suggests weights_only=False, which runs
+        # the pickle's code: this command never does that).
+        raise CheckpointError(f"checkpoint: {path} is not a PyTorch checkpoint: torch.load(weights_only=True) "
+                              "found Python objects other than tensors in it (an official last.pkl holds only "
+                              "a state dict of tensors)") from e
     except Exception as e:  # noqa: BLE001 - report any loader failure
-        raise CheckpointError(f"checkpoint: {path} is not loadable by torch.load(weights_only=True): "
-                              f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}") from e
+        raise CheckpointError(f"checkpoint: {path} is not a PyTorch checkpoint (torch.load(weights_only=True) "
+                              f"could not read it: {type(e).__name__}: {_first_line(e)})") from e
     if not isinstance(obj, Mapping):
         raise CheckpointError(f"checkpoint: {path} holds a {type(obj).__name__}, not a state dict")
     bad = [str(k) for k, v in obj.items() if not isinstance(k, str) or not isinstance(v, torch.Tensor)]

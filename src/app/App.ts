@@ -28,6 +28,7 @@ import { ScrubBar } from './ScrubBar';
 import { StatusLine } from './StatusLine';
 import { TimelineView } from './TimelineView';
 import { Toolbar } from './Toolbar';
+import { seconds } from './time';
 import type { ModelSource } from '../core/modelRegistry';
 
 export interface AppElements {
@@ -54,6 +55,8 @@ export interface AppOptions {
   initialTimeline?: Timeline;
   /** A generator worker the page started early (its script loads meanwhile); used for the first spawn. */
   worker?: Worker;
+  /** The page's status area (shared with the viewer's messages; kept across re-mounts). */
+  status?: StatusLine;
 }
 
 interface Alternatives {
@@ -116,7 +119,7 @@ export class App {
     this.viewer = opts.viewer;
     this.els = opts.els;
     this.win = opts.els.stage.ownerDocument.defaultView!;
-    this.status = new StatusLine(opts.els.status);
+    this.status = opts.status ?? new StatusLine(opts.els.status);
   }
 
   private source: ModelSource | null = null;
@@ -131,7 +134,7 @@ export class App {
     try {
       if (b) this.finisher = new MotionFinisher(finishBodyOf(b));
     } catch (e) {
-      this.status.warn('Clean-up is off: the body does not fit it', [(e as Error).message]);
+      this.status.warn('body', 'Clean-up is off: the body does not fit it', [(e as Error).message]);
     }
     if (this.manifest && activeOptions(this.finish) && (this.loop?.results().length ?? 0) > 0) this.rebuildMotion(this.loop!.results().length);
   }
@@ -156,7 +159,8 @@ export class App {
     this.cleanup = null;
     this.loop = null;
     this.manifest = null;
-    for (const e of [this.els.palette, this.els.timeline, this.els.inspector, this.els.toolbar, this.els.status]) e.replaceChildren();
+    for (const e of [this.els.palette, this.els.timeline, this.els.inspector, this.els.toolbar]) e.replaceChildren();
+    this.status.expire('model', 'timeline', 'action');
     this.els.now.textContent = '';
   }
 
@@ -174,14 +178,14 @@ export class App {
 
   /** Loads the bundle and starts generating. Never throws: failures are shown, the timeline kept. */
   async start(): Promise<void> {
-    this.status.info('Loading the model bundle\u2026');
+    this.status.info('model', 'Loading the model bundle\u2026');
     let m: Manifest;
     try {
       if (this.opts.source) this.source = await this.opts.source;
       const text = new TextDecoder().decode(await this.fetchBytes('manifest.json', 'model manifest'));
       m = parseManifest(text);
     } catch (e) {
-      this.status.error(`Could not load the model bundle (${this.source?.describe ?? this.opts.bundleUrl}manifest.json)`, [(e as Error).message],
+      this.status.error('model', `Could not load the model bundle (${this.source?.describe ?? this.opts.bundleUrl}manifest.json)`, [(e as Error).message],
         'Your timeline is kept (in this link and in this browser); reload once the bundle is fixed.');
       this.underway();
       return;
@@ -310,7 +314,7 @@ export class App {
     if (!mb) return; // body-null bundle (official): the user brings SMPL-H, the CC0 body stands in
     const sha = bytes.length === mb.bytes ? await sha256Hex(bytes) : null;
     if (bytes.length !== mb.bytes || (sha !== null && sha !== mb.sha256)) {
-      this.status.warn('The body file does not match the model bundle', [
+      this.status.warn('body', 'The body file does not match the model bundle', [
         `${mb.file}: ${bytes.length} bytes${sha ? `, sha256 ${sha.slice(0, 12)}...` : ''}; the manifest says ${mb.bytes} bytes, sha256 ${mb.sha256.slice(0, 12)}...`,
       ], 'The motion is still generated; the body may look wrong.');
     }
@@ -325,6 +329,7 @@ export class App {
   showTimeline(): void {
     if (!this.imported) return;
     this.imported = false;
+    this.status.expire('file');
     this.rebuildMotion(this.loop?.results().length ?? 0);
   }
 
@@ -344,13 +349,13 @@ export class App {
       },
       this.modelFiles(m), this.opts.prefer,
       {
-        progress: (msg) => { this.underway(); this.status.info(`Model: ${msg}\u2026`); },
+        progress: (msg) => { this.underway(); this.status.info('model', `Model: ${msg}\u2026`); },
         restarted: (reason) => this.status.notice('The generator stopped and was restarted', [reason]),
         loaded: (info) => {
           this.underway();
           for (const [name, t] of info.marks ?? []) performance.mark(`worker:${name}`, { startTime: t - performance.timeOrigin });
           const warm = Object.entries(info.warmupMs).map(([k, v]) => `${k} ${v!.toFixed(0)} ms`).join(', ');
-          this.status.info(`Model ready on ${info.backend}${info.backend === 'wasm' ? ` (${info.threads} thread${info.threads > 1 ? 's' : ''})` : ''}${warm ? `; warm-up step ${warm}` : ''}.`, info.notes);
+          this.status.info('model', `Model ready on ${info.backend}${info.backend === 'wasm' ? ` (${info.threads} thread${info.threads > 1 ? 's' : ''})` : ''}${warm ? `; warm-up step ${warm}` : ''}.`, info.notes);
         },
       },
     );
@@ -373,7 +378,7 @@ export class App {
         this.stepTimes.push(r.ms);
         performance.mark(`app:step${i}`);
         const total = this.timeline.segments.length;
-        this.status.info(`Generated ${i + 1}/${total}: ${seg.label} (${r.transLen}+${r.currLen} frames) in ${r.ms.toFixed(0)} ms${note ? `; clean-up: ${note}` : ''}.`);
+        this.status.info('timeline', `Generated ${i + 1}/${total}: ${seg.label} (${r.transLen ? `${seconds(r.transLen)} transition + ` : ''}${seconds(r.currLen)}) in ${r.ms.toFixed(0)} ms${note ? `; clean-up: ${note}` : ''}.`);
         this.embedApi?.post({ type: 'multiact:stepDone', index: i, total, frames: this.viewer.numFrames });
         this.render();
       },
@@ -382,19 +387,19 @@ export class App {
         if (s === 'error' && err) {
           const i = this.timeline.segments.findIndex((x) => x.id === id);
           const label = this.timeline.segments[i]?.label ?? id;
-          this.status.error(`Step ${i + 1} (${label}) failed`, [err.message], 'The timeline is kept; edit it or press Retry.', () => this.loop?.retry());
+          this.status.error('timeline', `Step ${i + 1} (${label}) failed`, [err.message], 'The timeline is kept; edit it or press Retry.', () => this.loop?.retry());
           this.embedApi?.post({ type: 'multiact:error', message: `step ${i + 1} (${label}) failed: ${err.message}` });
         }
         this.renderSoon();
       },
       idle: () => {
         const n = this.timeline.segments.length;
-        if (n) this.status.info(`All ${n} action${n > 1 ? 's' : ''} generated: ${(this.viewer.numFrames / FPS).toFixed(1)} s of motion.`);
+        if (n) this.status.info('timeline', `All ${n} action${n > 1 ? 's' : ''} generated: ${seconds(this.viewer.numFrames)} of motion.`);
       },
     });
     client.load().catch((e) => {
       this.underway();
-      this.status.error('Could not start the model', [(e as Error).message], 'The timeline is kept; press Retry to try again.', () => this.loop?.retry());
+      this.status.error('model', 'Could not start the model', [(e as Error).message], 'The timeline is kept; press Retry to try again.', () => this.loop?.retry());
     });
     this.loop.setTimeline(this.timeline);
   }
@@ -425,7 +430,7 @@ export class App {
       const r = commit(this.timeline, this.history, e);
       this.setState(r.timeline, r.history);
     } catch (err) {
-      this.status.error('That edit could not be applied', [(err as Error).message]);
+      this.status.error('action', 'That edit could not be applied', [(err as Error).message]);
     }
   }
 
@@ -434,6 +439,8 @@ export class App {
 
   private setState(t: Timeline, h: History): void {
     if (this.imported) { this.imported = false; this.rebuildMotion(this.loop?.results().length ?? 0); }
+    // what the last action, generation or played file said no longer holds after an edit
+    this.status.expire('action', 'timeline', 'file');
     this.timeline = t;
     this.history = h;
     if (this.selection && !t.segments.some((s) => s.id === this.selection)) this.selection = null;
@@ -469,10 +476,10 @@ export class App {
       const results = await this.loop.alternatives(index, 4);
       if (this.alternatives?.segmentId !== id) return;
       this.alternatives.results = results;
-      this.status.info(`4 alternatives of step ${index + 1} in one batch: ${results[0].ms.toFixed(0)} ms. Preview one, then keep it.`);
+      this.status.info('action', `4 alternatives of step ${index + 1} in one batch: ${results[0].ms.toFixed(0)} ms. Preview one, then keep it.`);
     } catch (e) {
       this.alternatives = null;
-      this.status.error('Alternatives failed', [(e as Error).message]);
+      this.status.error('action', 'Alternatives failed', [(e as Error).message]);
     }
     this.render();
   }
@@ -510,9 +517,9 @@ export class App {
     this.win.history.replaceState(null, '', new URL(url).hash);
     try {
       await this.win.navigator.clipboard.writeText(url);
-      this.status.info('Share link copied to the clipboard (and shown in the address bar).', [url]);
+      this.status.info('action', 'Share link copied to the clipboard (and shown in the address bar).', [url]);
     } catch {
-      this.status.info('Share link (copy it from here or from the address bar):', [url]);
+      this.status.info('action', 'Share link (copy it from here or from the address bar):', [url]);
     }
   }
 
@@ -520,9 +527,9 @@ export class App {
     const code = embedCode(this.win.location.href, encodeShareLink(this.timeline, this.finish));
     try {
       await this.win.navigator.clipboard.writeText(code);
-      this.status.info('Embed code copied:', [code]);
+      this.status.info('action', 'Embed code copied:', [code]);
     } catch {
-      this.status.info('Embed code (copy it from here):', [code]);
+      this.status.info('action', 'Embed code (copy it from here):', [code]);
     }
   }
 
@@ -540,13 +547,13 @@ export class App {
   private async exportAs(kind: 'glb' | 'bvh' | 'npz'): Promise<void> {
     // the motion as shown: finished unless "as generated" (or every clean-up box) is off
     const frames = this.shownFrames(this.loop?.results() ?? [], false);
-    if (frames.length === 0) { this.status.warn('Nothing to export yet', ['Generate at least one step first.']); return; }
+    if (frames.length === 0) { this.status.warn('action', 'Nothing to export yet', ['Generate at least one step first.']); return; }
     try {
       const { exportMotion } = await import('./exportMotion');
       const name = await exportMotion(kind, frames, this.body, this.timeline);
-      this.status.info(`Exported ${name} (${frames.length / 315} frames).`);
+      this.status.info('action', `Exported ${name} (${seconds(frames.length / 315)} of motion).`);
     } catch (e) {
-      this.status.error(`Export as ${kind.toUpperCase()} failed`, [(e as Error).message]);
+      this.status.error('action', `Export as ${kind.toUpperCase()} failed`, [(e as Error).message]);
     }
   }
 
@@ -630,7 +637,7 @@ export class App {
     if (this.win.location.hash.startsWith('#v')) this.win.history.replaceState(null, '', encodeShareLink(this.timeline, this.finish));
     if (!this.imported && this.alternatives?.previewing == null) this.rebuildMotion(this.loop?.results().length ?? 0);
     const on = activeOptions(this.finish);
-    this.status.info(on ? `Clean-up: ${[on.seams && 'seams', on.ground && 'ground', on.feet && 'feet'].filter(Boolean).join(', ')} (display and export only; the motion is not regenerated).`
+    this.status.info('action', on ? `Clean-up: ${[on.seams && 'seams', on.ground && 'ground', on.feet && 'feet'].filter(Boolean).join(', ')} (display and export only; the motion is not regenerated).`
       : 'Showing the motion as generated (no clean-up).');
     this.render();
   }

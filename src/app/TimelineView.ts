@@ -57,6 +57,8 @@ export class TimelineView {
   readonly track: HTMLElement;
   private readonly empty: HTMLElement;
   private readonly marker: HTMLElement;
+  /** One line that says what the transition marks ("?", "~") on the strip mean. */
+  private readonly legend: HTMLElement;
   private readonly chips = new Map<string, ChipEls>();
   private model: TimelineModel | null = null;
   private drag: Drag | null = null;
@@ -77,7 +79,9 @@ export class TimelineView {
     this.marker = this.el('div', 'timeline-marker');
     this.marker.hidden = true;
     this.track.append(this.empty, this.marker);
-    this.root.append(this.track);
+    this.legend = this.el('p', 'timeline-legend');
+    this.legend.hidden = true;
+    this.root.append(this.track, this.legend);
     container.append(this.root);
     const win = this.doc.defaultView!;
     win.addEventListener('pointermove', (ev) => this.onMove(ev));
@@ -141,8 +145,8 @@ export class TimelineView {
       c.trans.classList.toggle('synthetic', source === 'synthetic');
       c.trans.dataset.pairSource = source;
       c.trans.title = tFrames === 0 ? '' : unseen
-        ? `${prev} \u2192 ${seg.label}: ${PAIR_SOURCE_TEXT.never} in training; this ${tFrames}-frame transition is the model's guess, not learned from examples.`
-        : `generated transition ${prev ?? 'standing'} \u2192 ${seg.label}: ${tFrames} frames (${STATE_TEXT[st]})`
+        ? `${prev} \u2192 ${seg.label}: ${PAIR_SOURCE_TEXT.never} in training; this ${seconds(tFrames)} transition (${framesNote(tFrames)}) is the model's guess, not learned from examples.`
+        : `generated transition ${prev ?? 'standing'} \u2192 ${seg.label}: ${seconds(tFrames)}, ${framesNote(tFrames)} (${STATE_TEXT[st]})`
           + (source === 'real' || source === 'synthetic' ? `; ${PAIR_SOURCE_TEXT[source]}` : '');
       c.trans.textContent = unseen ? '?' : source === 'synthetic' ? '~' : '';
       if (c.wrap.parentElement !== this.track) this.track.append(c.wrap);
@@ -150,6 +154,13 @@ export class TimelineView {
     for (const [id, c] of this.chips) {
       if (!alive.has(id)) { c.wrap.remove(); this.chips.delete(id); }
     }
+    const marks = new Set([...this.chips.values()].filter((c) => !c.trans.hidden).map((c) => c.trans.dataset.pairSource));
+    const legend = [
+      marks.has('never') ? `? ${PAIR_SOURCE_TEXT.never} in training: the model guesses this transition` : '',
+      marks.has('synthetic') ? `~ ${PAIR_SOURCE_TEXT.synthetic} only` : '',
+    ].filter(Boolean).join('  \u00b7  ');
+    this.legend.textContent = legend;
+    this.legend.hidden = legend === '';
     const total = spans.length ? spans[spans.length - 1].end : 0;
     this.track.style.minWidth = `${total * pxPerFrame + 120}px`;
     // Keep DOM order equal to timeline order (for screen readers and Tab), except mid-gesture.

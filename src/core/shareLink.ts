@@ -188,6 +188,9 @@ export function decodeRaw(urlOrHash: unknown): RawLink {
     if (!frag.startsWith('#v')) return { segments, problems: [`share link: ${show(frag)} is not a share link (expected ${LINK_PREFIX}...)`] };
     if (!frag.startsWith(LINK_PREFIX)) {
       const ver = /^#v(\d+)/.exec(frag)?.[1];
+      if (ver !== undefined && Number(ver) === 1) {
+        return { segments, problems: [`share link: ${show(frag.slice(0, 12))} is not a v1 link (it should start ${LINK_PREFIX} and go on with the data)`] };
+      }
       return { segments, problems: [`share link: version ${show(ver ?? frag.slice(0, 8))} is not supported by this page (it reads v1)`] };
     }
     if (frag.length > MAX_LINK_CHARS) {

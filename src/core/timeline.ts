@@ -290,6 +290,8 @@ export function timelineFromUnknown(v: unknown, m: Manifest): { timeline: Timeli
     return { timeline: emptyTimeline(m.id), problems: [...pre, `timeline: segments ${show(o.segments)} is not a list`] };
   }
   const raw = o.segments.map((s): RawSegment => (typeof s === 'object' && s !== null ? s as RawSegment : { label: s }));
-  const r = reconcile(raw, m, typeof o.modelId === 'string' ? o.modelId : show(o.modelId));
+  // No model id (absent or '') says nothing about the model: no "made for model" note.
+  if (o.modelId !== undefined && typeof o.modelId !== 'string') pre.push(`timeline: modelId ${show(o.modelId)} is not text; ignored it`);
+  const r = reconcile(raw, m, typeof o.modelId === 'string' && o.modelId !== '' ? o.modelId : undefined);
   return { timeline: r.timeline, problems: [...pre, ...r.problems] };
 }

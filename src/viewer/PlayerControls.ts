@@ -1,7 +1,7 @@
 import type { Viewer } from './Viewer';
 
 /**
- * Playback controls for a Viewer: play/pause, scrub bar, frame/time readout, loop, speed, camera
+ * Playback controls for a Viewer: play/pause, scrub bar, time readout (the frame in its tooltip), loop, speed, camera
  * follow; keyboard: Space play/pause, Left/Right step one frame (Shift: 10), Home/End.
  * Builds its own DOM inside `container`; `dispose()` removes it and every listener.
  */
@@ -87,9 +87,9 @@ export class PlayerControls {
     if (this.scrub.max !== max) this.scrub.max = max;
     this.scrub.value = String(v.frame);
     this.scrub.setAttribute('aria-valuetext', n === 0 ? 'no motion' : `frame ${v.frame + 1} of ${n}, ${v.time.toFixed(1)} seconds`);
-    this.readout.textContent = n === 0
-      ? 'rest pose'
-      : `frame ${v.frame + 1} / ${n}  \u00b7  ${v.time.toFixed(2)} / ${v.duration.toFixed(2)} s`;
+    // seconds on screen; the frame in the tooltip
+    this.readout.textContent = n === 0 ? 'rest pose' : `${v.time.toFixed(2)} / ${v.duration.toFixed(2)} s`;
+    this.readout.title = n === 0 ? '' : `frame ${v.frame + 1} of ${n}`;
   }
 
   dispose(): void {

@@ -77,7 +77,7 @@ describe('viewer page', { timeout: 240_000 }, () => {
     const err = await page.evaluate(() => window.__multiact.status());
     assert.match(err.text, /garbage\.npz/);
     assert.match(err.text, /npy|npz|zip/i, `the message should name the parser at fault: ${err.text}`);
-    const visible = await page.locator('#status').isVisible();
+    const visible = await page.locator('#gen-status').isVisible();
     assert.ok(visible, 'the status element is not visible');
     assert.equal(await page.locator('#status').getAttribute('role'), 'status');
     await app.screenshot(page, 'dropped-garbage');
@@ -106,7 +106,8 @@ describe('viewer page', { timeout: 240_000 }, () => {
     assert.equal(await page.evaluate(() => window.__multiact.frame()), (p0 + 1) % n);
     await page.locator('.pc-scrub').fill('17');
     assert.equal(await page.evaluate(() => window.__multiact.frame()), 17, 'the scrub bar did not seek');
-    assert.match(await page.locator('.pc-readout').textContent(), /frame 18 \/ 30/);
+    assert.match(await page.locator('.pc-readout').textContent(), /^0\.85 \/ 1\.50 s$/); // seconds on screen
+    assert.equal(await page.locator('.pc-readout').getAttribute('title'), 'frame 18 of 30'); // the frame in the tooltip
     await page.keyboard.press('Space');
     assert.equal(await page.evaluate(() => window.__multiact.playing()), true, 'Space did not resume');
 

@@ -44,8 +44,20 @@ def test_error_not_a_file(tmp_path):
 def test_error_not_loadable(tmp_path):
     path = tmp_path / "last.pkl"
     path.write_bytes(b"this is not a torch file")
-    with pytest.raises(checkpoint.CheckpointError, match="not loadable by torch.load"):
+    with pytest.raises(checkpoint.CheckpointError, match="is not a PyTorch checkpoint"):
         checkpoint.load_model(path, None)
+
+
+def test_error_random_pickle_is_not_a_checkpoint(tmp_path):
+    # torch's own message for this says "re-run with weights_only=False", which the CLI never offers
+    import argparse
+    import pickle
+    path = tmp_path / "random.pkl"
+    for protocol in (2, 4):
+        path.write_bytes(pickle.dumps({"args": argparse.Namespace(lr=1e-4), "steps": [1, 2]}, protocol=protocol))
+        with pytest.raises(checkpoint.CheckpointError, match="is not a PyTorch checkpoint") as e:
+            checkpoint.load_model(path, None)
+        assert "weights_only=False" not in str(e.value)
 
 
 def test_error_not_a_state_dict(tmp_path):

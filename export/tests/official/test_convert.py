@@ -117,7 +117,7 @@ def test_cli_errors_name_the_fault(converted, tmp_path):
     assert "is not a file" in _cli_error("--ckpt", str(tmp_path / "nope.pkl"), "--release", rel, "--out", out)
     junk = tmp_path / "junk.pkl"
     junk.write_bytes(b"junk")
-    assert "not loadable" in _cli_error("--ckpt", str(junk), "--release", rel, "--out", out)
+    assert "not a PyTorch checkpoint" in _cli_error("--ckpt", str(junk), "--release", rel, "--out", out)
     torch.save({"module.priornet.mean_actions.weight": torch.zeros(64, 32)}, tmp_path / "part.pkl")
     msg = _cli_error("--ckpt", str(tmp_path / "part.pkl"), "--release", rel, "--out", out)
     assert "missing keys: priornet.logvar_actions.weight" in msg

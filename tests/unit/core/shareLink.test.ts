@@ -128,6 +128,8 @@ describe('shareLink', () => {
     expect(r.problems.join('\n')).toMatch(/made for model "other", this page runs "test-model-1"/);
     expect(r.problems.join('\n')).toMatch(/dropped unknown label "run"/);
     expect(decodeShareLink('#v2.AAAA', m).problems[0]).toMatch(/version "2" is not supported/);
+    // a v1 link with a broken prefix is not "version 1 is not supported (it reads v1)"
+    expect(decodeShareLink('#v1e999.', m).problems).toEqual(['share link: "#v1e999." is not a v1 link (it should start #v1. and go on with the data)']);
     expect(decodeShareLink('#hello', m).problems[0]).toMatch(/not a share link/);
     expect(decodeShareLink('https://x.org/', m)).toEqual({ timeline: null, problems: [], finish: DEFAULT_FINISH });
     expect(decodeShareLink(`${encodeShareLink(t)}<b>`, m).problems.join('\n')).toMatch(/character "\?" at position/);

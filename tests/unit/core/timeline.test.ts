@@ -98,6 +98,16 @@ describe('timeline', () => {
     expect(t.segments.map((s) => s.label)).toEqual(['kick']);
   });
 
+  it('a timeline without a model id (absent or empty) is not "made for model undefined"', () => {
+    const segs = [{ label: 'walk', duration: 30, seed: 5 }];
+    for (const modelId of [undefined, '']) {
+      const r = timelineFromUnknown({ version: 1, modelId, segments: segs }, m);
+      expect(r.problems).toEqual([]);
+      expect(r.timeline.segments.map((s) => s.label)).toEqual(['walk']);
+    }
+    expect(timelineFromUnknown({ version: 1, modelId: 7, segments: segs }, m).problems).toEqual(['timeline: modelId 7 is not text; ignored it']);
+  });
+
   it('reconcile keeps what it can and lists the rest', () => {
     const { timeline, problems } = reconcile([
       { label: 'walk', style: 'happy', duration: 30, seed: 5 },
