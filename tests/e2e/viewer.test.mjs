@@ -79,7 +79,7 @@ describe('viewer page', { timeout: 240_000 }, () => {
     assert.match(err.text, /npy|npz|zip/i, `the message should name the parser at fault: ${err.text}`);
     const visible = await page.locator('#gen-status').isVisible();
     assert.ok(visible, 'the status element is not visible');
-    assert.equal(await page.locator('#status').getAttribute('role'), 'status');
+    assert.equal(await page.locator('#gen-status .status-main').getAttribute('role'), 'status');
     await app.screenshot(page, 'dropped-garbage');
     assert.equal(await page.evaluate(() => window.__multiact.numFrames()), n, 'the garbage replaced the motion');
     const later = await sampleFrames(page);
