@@ -4,7 +4,6 @@
  * Run: node --test tests/e2e/appStatus.test.mjs
  */
 import assert from 'node:assert/strict';
-import fs from 'node:fs';
 import { after, before, describe, it } from 'node:test';
 import { startApp } from './harness.mjs';
 import { openFresh, waitGenerated } from './appHelpers.mjs';
@@ -31,12 +30,12 @@ describe('status area', { timeout: 600_000 }, () => {
     assert.match(await page.locator('.timeline-legend').innerText(), /^\? never seen in training: the model guesses this transition/);
     assert.match(await page.locator('.seg-info').first().innerText(), /^[\d.]+ s/);
     assert.match(await page.locator('.seg-chip').first().getAttribute('title'), /\d+ frames at 20 fps/);
-    const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 60_000 }), page.locator('.tb-npz').click()]);
-    fs.rmSync(await dl.path(), { force: true });
-    await page.waitForFunction(() => /^Exported .*\.npz \([\d.]+ s of motion\)\.$/.test(window.__multiact.genStatus().text), null, { timeout: 30_000 });
+    // an action's message (share link, export: the same topic) ends with the next edit
+    await page.locator('.tb-share').click();
+    await page.waitForFunction(() => /^Share link/.test(window.__multiact.genStatus().text), null, { timeout: 30_000 });
     await page.locator('.tb-clear').click();
     const after = (await gen()).text;
-    assert.doesNotMatch(after, /Exported|generated/, `after Clear the status still says "${after}"`);
+    assert.doesNotMatch(after, /Share link|generated/, `after Clear the status still says "${after}"`);
     assert.equal(await page.locator('.timeline-legend').isVisible(), false);
     assert.deepEqual(errors, []);
   });
