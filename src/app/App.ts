@@ -30,6 +30,7 @@ import { TimelineView } from './TimelineView';
 import { Toolbar } from './Toolbar';
 import { ExportDialog } from './ExportDialog';
 import { type ExportOptions, exportFileName, prepareExport } from '../core/motionExport';
+import { seconds } from './time';
 import type { ModelSource } from '../core/modelRegistry';
 
 export interface AppElements {
@@ -56,6 +57,8 @@ export interface AppOptions {
   initialTimeline?: Timeline;
   /** A generator worker the page started early (its script loads meanwhile); used for the first spawn. */
   worker?: Worker;
+  /** The page's status area (shared with the viewer's messages; kept across re-mounts). */
+  status?: StatusLine;
 }
 
 interface Alternatives {
@@ -84,6 +87,8 @@ export class App {
   history: History = emptyHistory();
   readonly states = new Map<string, SegmentState>();
   selection: string | null = null;
+  /** A narrow screen shows the inspector as a bottom sheet: open when a chip was picked on the timeline (not when one was just added). */
+  private sheetOpen = false;
   alternatives: Alternatives | null = null;
   loop: MultiActLoop | null = null;
   client: GeneratorClient | null = null;
@@ -122,7 +127,7 @@ export class App {
     this.viewer = opts.viewer;
     this.els = opts.els;
     this.win = opts.els.stage.ownerDocument.defaultView!;
-    this.status = new StatusLine(opts.els.status);
+    this.status = opts.status ?? new StatusLine(opts.els.status);
   }
 
   private source: ModelSource | null = null;
@@ -144,7 +149,7 @@ export class App {
     try {
       if (fb) this.finisher = new MotionFinisher(finishBodyOf(fb));
     } catch (e) {
-      this.status.warn('Clean-up is off: the body does not fit it', [(e as Error).message]);
+      this.status.warn('body', 'Clean-up is off: the body does not fit it', [(e as Error).message]);
     }
     if (this.manifest && activeOptions(this.finish) && (this.loop?.results().length ?? 0) > 0) this.rebuildMotion(this.loop!.results().length);
   }
@@ -169,7 +174,8 @@ export class App {
     this.cleanup = null;
     this.loop = null;
     this.manifest = null;
-    for (const e of [this.els.palette, this.els.timeline, this.els.inspector, this.els.toolbar, this.els.status]) e.replaceChildren();
+    for (const e of [this.els.palette, this.els.timeline, this.els.inspector, this.els.toolbar]) e.replaceChildren();
+    this.status.expire('model', 'timeline', 'action');
     this.els.now.textContent = '';
   }
 
@@ -187,14 +193,14 @@ export class App {
 
   /** Loads the bundle and starts generating. Never throws: failures are shown, the timeline kept. */
   async start(): Promise<void> {
-    this.status.info('Loading the model bundle\u2026');
+    this.status.info('model', 'Loading the model bundle\u2026');
     let m: Manifest;
     try {
       if (this.opts.source) this.source = await this.opts.source;
       const text = new TextDecoder().decode(await this.fetchBytes('manifest.json', 'model manifest'));
       m = parseManifest(text);
     } catch (e) {
-      this.status.error(`Could not load the model bundle (${this.source?.describe ?? this.opts.bundleUrl}manifest.json)`, [(e as Error).message],
+      this.status.error('model', `Could not load the model bundle (${this.source?.describe ?? this.opts.bundleUrl}manifest.json)`, [(e as Error).message],
         'Your timeline is kept (in this link and in this browser); reload once the bundle is fixed.');
       this.underway();
       return;
@@ -280,7 +286,7 @@ export class App {
     });
     this.view = new TimelineView(els.timeline, m, {
       edit: (e) => this.edit(e),
-      select: (id) => { this.selection = id; this.render(); },
+      select: (id) => { this.selection = id; this.sheetOpen = id !== null; this.render(); },
       insert: (label, index) => this.insert(label, index),
     });
     if (this.opts.embed) this.view.root.classList.add('readonly');
@@ -290,6 +296,13 @@ export class App {
       alternatives: (id) => void this.runAlternatives(id),
       previewAlternative: (k) => this.previewAlternative(k),
       keepAlternative: (k) => this.keepAlternative(k),
+      close: () => {
+        const id = this.selection;
+        this.selection = null;
+        this.sheetOpen = false;
+        this.render();
+        if (id) this.view?.focusChip(id, false); // (back where the keyboard was; the chip stays unselected)
+      },
     });
     this.toolbar = new Toolbar(els.toolbar, this.opts.embed, {
       undo: () => this.undo(),
@@ -318,7 +331,7 @@ export class App {
     if (!mb) return; // body-null bundle (official): the user brings SMPL-H, the CC0 body stands in
     const sha = bytes.length === mb.bytes ? await sha256Hex(bytes) : null;
     if (bytes.length !== mb.bytes || (sha !== null && sha !== mb.sha256)) {
-      this.status.warn('The body file does not match the model bundle', [
+      this.status.warn('body', 'The body file does not match the model bundle', [
         `${mb.file}: ${bytes.length} bytes${sha ? `, sha256 ${sha.slice(0, 12)}...` : ''}; the manifest says ${mb.bytes} bytes, sha256 ${mb.sha256.slice(0, 12)}...`,
       ], 'The motion is still generated; the body may look wrong.');
     }
@@ -334,6 +347,7 @@ export class App {
   showTimeline(): void {
     if (!this.imported) return;
     this.imported = false;
+    this.status.expire('file');
     this.rebuildMotion(this.loop?.results().length ?? 0);
   }
 
@@ -353,13 +367,13 @@ export class App {
       },
       this.modelFiles(m), this.opts.prefer,
       {
-        progress: (msg) => { this.underway(); this.status.info(`Model: ${msg}\u2026`); },
+        progress: (msg) => { this.underway(); this.status.info('model', `Model: ${msg}\u2026`); },
         restarted: (reason) => this.status.notice('The generator stopped and was restarted', [reason]),
         loaded: (info) => {
           this.underway();
           for (const [name, t] of info.marks ?? []) performance.mark(`worker:${name}`, { startTime: t - performance.timeOrigin });
           const warm = Object.entries(info.warmupMs).map(([k, v]) => `${k} ${v!.toFixed(0)} ms`).join(', ');
-          this.status.info(`Model ready on ${info.backend}${info.backend === 'wasm' ? ` (${info.threads} thread${info.threads > 1 ? 's' : ''})` : ''}${warm ? `; warm-up step ${warm}` : ''}.`, info.notes);
+          this.status.info('model', `Model ready on ${info.backend}${info.backend === 'wasm' ? ` (${info.threads} thread${info.threads > 1 ? 's' : ''})` : ''}${warm ? `; warm-up step ${warm}` : ''}.`, info.notes);
         },
       },
     );
@@ -382,7 +396,7 @@ export class App {
         this.stepTimes.push(r.ms);
         performance.mark(`app:step${i}`);
         const total = this.timeline.segments.length;
-        this.status.info(`Generated ${i + 1}/${total}: ${seg.label} (${r.transLen}+${r.currLen} frames) in ${r.ms.toFixed(0)} ms${note ? `; clean-up: ${note}` : ''}.`);
+        this.status.info('timeline', `Generated ${i + 1}/${total}: ${seg.label} (${r.transLen ? `${seconds(r.transLen)} transition + ` : ''}${seconds(r.currLen)}) in ${r.ms.toFixed(0)} ms${note ? `; clean-up: ${note}` : ''}.`);
         this.embedApi?.post({ type: 'multiact:stepDone', index: i, total, frames: this.viewer.numFrames });
         this.render();
       },
@@ -391,19 +405,19 @@ export class App {
         if (s === 'error' && err) {
           const i = this.timeline.segments.findIndex((x) => x.id === id);
           const label = this.timeline.segments[i]?.label ?? id;
-          this.status.error(`Step ${i + 1} (${label}) failed`, [err.message], 'The timeline is kept; edit it or press Retry.', () => this.loop?.retry());
+          this.status.error('timeline', `Step ${i + 1} (${label}) failed`, [err.message], 'The timeline is kept; edit it or press Retry.', () => this.loop?.retry());
           this.embedApi?.post({ type: 'multiact:error', message: `step ${i + 1} (${label}) failed: ${err.message}` });
         }
         this.renderSoon();
       },
       idle: () => {
         const n = this.timeline.segments.length;
-        if (n) this.status.info(`All ${n} action${n > 1 ? 's' : ''} generated: ${(this.viewer.numFrames / FPS).toFixed(1)} s of motion.`);
+        if (n) this.status.info('timeline', `All ${n} action${n > 1 ? 's' : ''} generated: ${seconds(this.viewer.numFrames)} of motion.`);
       },
     });
     client.load().catch((e) => {
       this.underway();
-      this.status.error('Could not start the model', [(e as Error).message], 'The timeline is kept; press Retry to try again.', () => this.loop?.retry());
+      this.status.error('model', 'Could not start the model', [(e as Error).message], 'The timeline is kept; press Retry to try again.', () => this.loop?.retry());
     });
     this.loop.setTimeline(this.timeline);
   }
@@ -434,7 +448,7 @@ export class App {
       const r = commit(this.timeline, this.history, e);
       this.setState(r.timeline, r.history);
     } catch (err) {
-      this.status.error('That edit could not be applied', [(err as Error).message]);
+      this.status.error('action', 'That edit could not be applied', [(err as Error).message]);
     }
   }
 
@@ -443,6 +457,8 @@ export class App {
 
   private setState(t: Timeline, h: History): void {
     if (this.imported) { this.imported = false; this.rebuildMotion(this.loop?.results().length ?? 0); }
+    // what the last action, generation or played file said no longer holds after an edit
+    this.status.expire('action', 'timeline', 'file');
     this.timeline = t;
     this.history = h;
     if (this.selection && !t.segments.some((s) => s.id === this.selection)) this.selection = null;
@@ -465,6 +481,7 @@ export class App {
     const seg = newSegment(this.timeline, m, label, randomSeed());
     this.edit({ kind: 'insert', index, segment: seg });
     this.selection = seg.id;
+    this.sheetOpen = false;
     this.render();
   }
 
@@ -477,10 +494,10 @@ export class App {
       const results = await this.loop.alternatives(index, 4);
       if (this.alternatives?.segmentId !== id) return;
       this.alternatives.results = results;
-      this.status.info(`4 alternatives of step ${index + 1} in one batch: ${results[0].ms.toFixed(0)} ms. Preview one, then keep it.`);
+      this.status.info('action', `4 alternatives of step ${index + 1} in one batch: ${results[0].ms.toFixed(0)} ms. Preview one, then keep it.`);
     } catch (e) {
       this.alternatives = null;
-      this.status.error('Alternatives failed', [(e as Error).message]);
+      this.status.error('action', 'Alternatives failed', [(e as Error).message]);
     }
     this.render();
   }
@@ -518,9 +535,9 @@ export class App {
     this.win.history.replaceState(null, '', new URL(url).hash);
     try {
       await this.win.navigator.clipboard.writeText(url);
-      this.status.info('Share link copied to the clipboard (and shown in the address bar).', [url]);
+      this.status.info('action', 'Share link copied to the clipboard (and shown in the address bar).', [url]);
     } catch {
-      this.status.info('Share link (copy it from here or from the address bar):', [url]);
+      this.status.info('action', 'Share link (copy it from here or from the address bar):', [url]);
     }
   }
 
@@ -528,9 +545,9 @@ export class App {
     const code = embedCode(this.win.location.href, encodeShareLink(this.timeline, this.finish));
     try {
       await this.win.navigator.clipboard.writeText(code);
-      this.status.info('Embed code copied:', [code]);
+      this.status.info('action', 'Embed code copied:', [code]);
     } catch {
-      this.status.info('Embed code (copy it from here):', [code]);
+      this.status.info('action', 'Embed code (copy it from here):', [code]);
     }
   }
 
@@ -557,7 +574,7 @@ export class App {
   }
 
   private openExport(): void {
-    if (this.exportInput().frames.length === 0) { this.status.warn('Nothing to export yet', ['Generate at least one step first.']); return; }
+    if (this.exportInput().frames.length === 0) { this.status.warn('action', 'Nothing to export yet', ['Generate at least one step first.']); return; }
     let storage: Storage | null = null;
     try { storage = this.opts.embed ? null : this.win.localStorage; } catch { /* storage unavailable */ }
     this.exportDialog ??= new ExportDialog(this.win.document.body, {
@@ -579,10 +596,10 @@ export class App {
         motionRest: this.motionBody?.restJoints ?? null, motionKind: this.manifest && !this.manifest.body ? 'smplh' : 'rig',
       });
       const line = `Exported ${r.name} (${r.frames} frames at ${opts.fps} fps${r.clips.length > 1 ? `, ${r.clips.length} animations` : ''}).`;
-      this.status.info(line);
+      this.status.info('action', line);
       return line;
     } catch (e) {
-      this.status.error(`Export as ${opts.format.toUpperCase()} failed`, [(e as Error).message]);
+      this.status.error('action', `Export as ${opts.format.toUpperCase()} failed`, [(e as Error).message]);
       throw e;
     }
   }
@@ -667,7 +684,7 @@ export class App {
     if (this.win.location.hash.startsWith('#v')) this.win.history.replaceState(null, '', encodeShareLink(this.timeline, this.finish));
     if (!this.imported && this.alternatives?.previewing == null) this.rebuildMotion(this.loop?.results().length ?? 0);
     const on = activeOptions(this.finish);
-    this.status.info(on ? `Clean-up: ${[on.seams && 'seams', on.ground && 'ground', on.feet && 'feet'].filter(Boolean).join(', ')} (display and export only; the motion is not regenerated).`
+    this.status.info('action', on ? `Clean-up: ${[on.seams && 'seams', on.ground && 'ground', on.feet && 'feet'].filter(Boolean).join(', ')} (display and export only; the motion is not regenerated).`
       : 'Showing the motion as generated (no clean-up).');
     this.render();
   }
@@ -684,7 +701,8 @@ export class App {
     this.scrub?.layout(total, this.viewer.numFrames, pxPerFrame);
     const i = this.timeline.segments.findIndex((s) => s.id === this.selection);
     const seg = i >= 0 ? this.timeline.segments[i] : null;
-    this.inspector?.show(seg, i, i > 0 ? this.timeline.segments[i - 1].label : null, seg ? this.states.get(seg.id) : undefined, modelOf(m, 'actor') !== undefined);
+    this.els.inspector.classList.toggle('has-selection', seg !== null && this.sheetOpen);
+    this.inspector?.show(seg, i, this.timeline.segments.length, i > 0 ? this.timeline.segments[i - 1].label : null, seg ? this.states.get(seg.id) : undefined, modelOf(m, 'actor') !== undefined);
     const fr = i >= 0 ? this.finishReports[i] : undefined;
     this.inspector?.showFinish(!seg ? '' : activeOptions(this.finish) === null ? 'Clean-up: off (shown as generated).'
       : fr ? `Clean-up: ${describeReport(fr, true).join(' \u00b7 ')}.` : '');

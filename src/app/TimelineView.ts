@@ -2,8 +2,9 @@
  * The timeline strip: chips laid out on the frame axis (width = frames), the generated transition
  * drawn before each chip, segment states, unseen-pair marks. Pointer gestures (mouse, pen, touch):
  * drag a palette chip in, drag a chip to reorder, drag a chip's right edge to change its duration.
- * Keyboard on a focused chip: Left/Right select, Alt+Left/Right (or Ctrl) move, Delete remove,
- * + / - change the duration by 10 frames, Enter open in the inspector.
+ * Keyboard on a focused chip: Left/Right select, Alt+Left/Right (or Ctrl) move (focus stays on the
+ * moved chip), Delete remove, + / - change the duration by 10 frames (0.5 s). The strip is one Tab
+ * stop (roving tabindex: the selected chip, else the one focused last, else the first).
  *
  * It only renders what it is given and reports intents: edits go out through `edit`, the drag in
  * progress is ephemeral state kept here (never in the timeline or its history).
@@ -13,6 +14,7 @@ import type { SegmentState } from '../core/multiact';
 import { maxDuration, MIN_DURATION, transitionOf, type Edit, type Timeline } from '../core/timeline';
 import { labelColor } from './colors';
 import type { Span } from './layout';
+import { framesNote, seconds } from './time';
 
 export interface TimelineViewEvents {
   edit(e: Edit): void;
@@ -40,6 +42,8 @@ interface ChipEls {
   chip: HTMLElement;
   name: HTMLElement;
   info: HTMLElement;
+  /** State and position, for screen readers only. */
+  sr: HTMLElement;
   remove: HTMLButtonElement;
   handle: HTMLElement;
 }
@@ -53,6 +57,8 @@ export class TimelineView {
   readonly track: HTMLElement;
   private readonly empty: HTMLElement;
   private readonly marker: HTMLElement;
+  /** One line that says what the transition marks ("?", "~") on the strip mean. */
+  private readonly legend: HTMLElement;
   private readonly chips = new Map<string, ChipEls>();
   private model: TimelineModel | null = null;
   private drag: Drag | null = null;
@@ -64,13 +70,18 @@ export class TimelineView {
     this.track = this.el('div', 'timeline-track');
     this.track.setAttribute('role', 'listbox');
     this.track.setAttribute('aria-label', 'Timeline');
-    this.track.setAttribute('aria-orientation', 'horizontal');
     this.empty = this.el('div', 'timeline-empty');
-    this.empty.textContent = 'Drag actions here (or focus one and press Enter) to build a sequence';
+    const fine = this.el('span', 'empty-fine');
+    fine.textContent = 'Drag actions here (or focus one and press Enter) to build a sequence';
+    const touch = this.el('span', 'empty-touch');
+    touch.textContent = 'Tap an action to add it, or drag it here';
+    this.empty.append(fine, touch);
     this.marker = this.el('div', 'timeline-marker');
     this.marker.hidden = true;
     this.track.append(this.empty, this.marker);
-    this.root.append(this.track);
+    this.legend = this.el('p', 'timeline-legend');
+    this.legend.hidden = true;
+    this.root.append(this.track, this.legend);
     container.append(this.root);
     const win = this.doc.defaultView!;
     win.addEventListener('pointermove', (ev) => this.onMove(ev));
@@ -94,7 +105,17 @@ export class TimelineView {
     this.model = model;
     const { timeline, spans, states, selection, pxPerFrame } = model;
     this.empty.hidden = timeline.segments.length > 0;
+    // (a listbox must hold options: an empty strip is a plain group)
+    this.track.setAttribute('role', timeline.segments.length > 0 ? 'listbox' : 'group');
+    if (timeline.segments.length > 0) this.track.setAttribute('aria-orientation', 'horizontal');
+    else this.track.removeAttribute('aria-orientation');
     const alive = new Set<string>();
+    const ids = timeline.segments.map((x) => x.id);
+    const stop = selection !== null && ids.includes(selection) ? selection
+      : this.lastFocused !== null && ids.includes(this.lastFocused) ? this.lastFocused : ids[0];
+    // A focused chip that the re-ordering below moves in the DOM would lose focus: give it back.
+    const active = this.doc.activeElement;
+    const focusedId = [...this.chips].find(([, c]) => c.chip === active)?.[0] ?? null;
     timeline.segments.forEach((seg, i) => {
       alive.add(seg.id);
       let c = this.chips.get(seg.id);
@@ -110,11 +131,13 @@ export class TimelineView {
       c.chip.style.setProperty('--chip-color', labelColor(this.m, seg.label));
       c.name.textContent = seg.label;
       const st = states.get(seg.id) ?? 'pending';
-      c.info.textContent = `${(dur / 20).toFixed(1)} s${seg.style && this.m.styles.length > 1 ? ` \u00b7 ${seg.style}` : ''}`;
+      c.info.textContent = `${seconds(dur)}${seg.style && this.m.styles.length > 1 ? ` \u00b7 ${seg.style}` : ''}`;
       c.wrap.dataset.state = st;
       c.chip.setAttribute('aria-selected', String(selection === seg.id));
-      c.chip.setAttribute('aria-label', `${i + 1}: ${seg.label}, ${dur} frames, ${STATE_TEXT[st]}`);
-      c.chip.tabIndex = selection === seg.id || (selection === null && i === 0) ? 0 : -1;
+      // (the accessible name is the visible text and then this, as WCAG 2.5.3 asks)
+      c.sr.textContent = `, step ${i + 1} of ${timeline.segments.length}, ${STATE_TEXT[st]}`;
+      c.chip.title = `${seg.label}: ${framesNote(dur)}`;
+      c.chip.tabIndex = seg.id === stop ? 0 : -1;
       const prev = i > 0 ? timeline.segments[i - 1].label : null;
       const source = prev === null ? 'unknown' : pairSource(this.m, prev, seg.label);
       const unseen = source === 'never';
@@ -122,8 +145,8 @@ export class TimelineView {
       c.trans.classList.toggle('synthetic', source === 'synthetic');
       c.trans.dataset.pairSource = source;
       c.trans.title = tFrames === 0 ? '' : unseen
-        ? `${prev} \u2192 ${seg.label}: ${PAIR_SOURCE_TEXT.never} in training; this ${tFrames}-frame transition is the model's guess, not learned from examples.`
-        : `generated transition ${prev ?? 'standing'} \u2192 ${seg.label}: ${tFrames} frames (${STATE_TEXT[st]})`
+        ? `${prev} \u2192 ${seg.label}: ${PAIR_SOURCE_TEXT.never} in training; this ${seconds(tFrames)} transition (${framesNote(tFrames)}) is the model's guess, not learned from examples.`
+        : `generated transition ${prev ?? 'standing'} \u2192 ${seg.label}: ${seconds(tFrames)}, ${framesNote(tFrames)} (${STATE_TEXT[st]})`
           + (source === 'real' || source === 'synthetic' ? `; ${PAIR_SOURCE_TEXT[source]}` : '');
       c.trans.textContent = unseen ? '?' : source === 'synthetic' ? '~' : '';
       if (c.wrap.parentElement !== this.track) this.track.append(c.wrap);
@@ -131,6 +154,13 @@ export class TimelineView {
     for (const [id, c] of this.chips) {
       if (!alive.has(id)) { c.wrap.remove(); this.chips.delete(id); }
     }
+    const marks = new Set([...this.chips.values()].filter((c) => !c.trans.hidden).map((c) => c.trans.dataset.pairSource));
+    const legend = [
+      marks.has('never') ? `? ${PAIR_SOURCE_TEXT.never} in training: the model guesses this transition` : '',
+      marks.has('synthetic') ? `~ ${PAIR_SOURCE_TEXT.synthetic} only` : '',
+    ].filter(Boolean).join('  \u00b7  ');
+    this.legend.textContent = legend;
+    this.legend.hidden = legend === '';
     const total = spans.length ? spans[spans.length - 1].end : 0;
     this.track.style.minWidth = `${total * pxPerFrame + 120}px`;
     // Keep DOM order equal to timeline order (for screen readers and Tab), except mid-gesture.
@@ -142,11 +172,17 @@ export class TimelineView {
         prevEl = w;
       }
     }
+    if (focusedId !== null && this.doc.activeElement !== this.chips.get(focusedId)?.chip) this.focusChip(focusedId, false);
   }
 
-  focusChip(id: string): void {
-    this.chips.get(id)?.chip.focus();
+  /** Focuses chip `id`; focusing selects it unless `select` is false (closing the inspector). */
+  focusChip(id: string, select = true): void {
+    this.quietFocus = !select;
+    try { this.chips.get(id)?.chip.focus(); } finally { this.quietFocus = false; }
   }
+  private quietFocus = false;
+  /** The chip focused last (the strip's Tab stop when none is selected). */
+  private lastFocused: string | null = null;
 
   private makeChip(id: string): ChipEls {
     const wrap = this.el('div', 'seg');
@@ -157,16 +193,20 @@ export class TimelineView {
     const name = this.el('span', 'seg-name');
     const info = this.el('span', 'seg-info');
     const dot = this.el('span', 'seg-state');
+    const sr = this.el('span', 'visually-hidden');
     const remove = this.el('button', 'seg-remove');
     remove.type = 'button';
     remove.textContent = '\u00d7';
     remove.title = 'Remove (Delete)';
     remove.setAttribute('aria-label', 'Remove');
+    // a pointer shortcut beside the chip (not inside the option: no nested control); keyboard and
+    // screen reader users have Delete, touch users the inspector's Remove
     remove.tabIndex = -1;
+    remove.setAttribute('aria-hidden', 'true');
     const handle = this.el('div', 'seg-handle');
     handle.title = 'Drag to change the duration';
-    chip.append(dot, name, info, remove, handle);
-    wrap.append(trans, chip);
+    chip.append(dot, name, info, sr, handle);
+    wrap.append(trans, chip, remove);
     remove.addEventListener('pointerdown', (ev) => ev.stopPropagation());
     remove.addEventListener('click', (ev) => { ev.stopPropagation(); this.events.edit({ kind: 'remove', id }); });
     handle.addEventListener('pointerdown', (ev) => {
@@ -186,8 +226,11 @@ export class TimelineView {
       this.drag = { kind: 'move', id, pointerId: ev.pointerId, x0: ev.clientX, started: false, index: null };
     });
     chip.addEventListener('keydown', (ev) => this.onKey(id, ev));
-    chip.addEventListener('focus', () => { if (this.model?.selection !== id) this.events.select(id); });
-    return { wrap, trans, chip, name, info, remove, handle };
+    chip.addEventListener('focus', () => {
+      this.lastFocused = id;
+      if (!this.quietFocus && this.model?.selection !== id) this.events.select(id);
+    });
+    return { wrap, trans, chip, name, info, sr, remove, handle };
   }
 
   /** Begins dragging a new chip of `label` from the palette. */
