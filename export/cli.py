@@ -30,10 +30,14 @@ PIPELINE: list[tuple[str, list[Command]]] = [
         Command("corpus-report", "export.data.corpus_report", "reports/corpus.{json,md} again from a built corpus"),
         Command("corpus-render", "export.data.corpus_render",
                 "PNGs of clips: the source skeleton beside our retargeted body"),
+        Command("babel-corpus", "export.data.babel_corpus",
+                "a corpus folder from the user's BABEL release JSON + AMASS SMPL-H npz (docs/corpus_format.md)"),
+        Command("babel-synthetic", "export.data.babel_synthetic",
+                "synthetic files in the BABEL JSON / AMASS npz layouts (tests, trying the BABEL path)"),
     ]),
     ("training", [
         Command("train", "export.training.train",
-                "runs/<name>/: MACVAE or ACTOR trained on the corpus (CPU budget, resumable, config inside)"),
+                "runs/<name>/: MACVAE or ACTOR trained on the corpus (CPU budget, or CUDA / torchrun DDP; resumable)"),
         Command("training-report", "export.training.report", "validation loss vs CPU time of runs (plot + table)"),
     ]),
     ("evaluation", [

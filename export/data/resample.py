@@ -55,3 +55,19 @@ def resample_motion(
         raise ValueError(f"resample: {trans.shape[0]} translation frames vs {rots.shape[0]} rotation frames")
     times = sample_times(trans.shape[0], fps_in, fps_out)
     return resample_linear(trans, times), resample_rotations(rots, times)
+
+
+def resample_axis_angle(aa: np.ndarray, trans: np.ndarray, fps_in: float, fps_out: float
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """Axis-angle rotations (F, J, 3) and translations (F, 3) -> (K, J, 3, 3) matrices and (K, 3)
+    at fps_out, by the same slerp / linear rule; only the input frames next to an output frame are
+    converted (a 120 fps AMASS file reads one frame in six)."""
+    if aa.shape[0] != trans.shape[0] or aa.shape[-1] != 3:
+        raise ValueError(f"resample: axis-angle {aa.shape} and translation {trans.shape} frames must match")
+    times = sample_times(aa.shape[0], fps_in, fps_out)
+    i0, i1, w = _brackets(times, aa.shape[0])
+    need, inv = np.unique(np.concatenate((i0, i1)), return_inverse=True)
+    q = rot.axis_angle_to_quaternion(np.ascontiguousarray(aa[need], dtype=np.float64))  # (U, J, 4)
+    q0, q1 = q[inv[:len(i0)]], q[inv[len(i0):]]
+    ww = np.broadcast_to(w.reshape((-1,) + (1,) * (q.ndim - 2)), (len(times),) + q.shape[1:-1])
+    return rot.quaternion_to_matrix(rot.quaternion_slerp(q0, q1, np.array(ww))), resample_linear(trans, times)

@@ -13,7 +13,8 @@ frames next to T (its start is cropped), S_c keeps the frames next to T (its end
 A boundary yields no window when a_p < MIN_PREV or a_c < MIN_CURR.
 
 Boundaries are label changes (kind "phase") and, in joined takes, clip junctions between two
-repetitions of the same action (kind "junction", label_p == label_c).
+repetitions of the same action (kind "junction", label_p == label_c). BABEL's annotated transition
+segments give windows of kind "transition" (transition_windows: T is the annotated segment).
 """
 
 from __future__ import annotations
@@ -66,20 +67,42 @@ def boundary_windows(prev: Segment, curr: Segment, max_len: int = MAX_LEN, junct
     a_p, a_c = prev.length - t_p, curr.length - t_c
     if a_p < MIN_PREV or a_c < MIN_CURR:
         return []
-    budget = max_len - t_p - t_c
-    if a_p + a_c <= budget:
-        choices = [(a_p, a_c)]
-    else:
-        cands = [max(MIN_PREV, budget - a_c), budget // 4, budget // 2, (3 * budget) // 4]
-        choices = []
-        for lp in cands:
-            lp = max(MIN_PREV, min(a_p, lp))
-            lc = min(a_c, budget - lp)
-            if lc >= MIN_CURR and (lp, lc) not in choices:
-                choices.append((lp, lc))
     b = prev.end
     kind = "junction" if prev.label == curr.label else "phase"
-    return [Window(b - t_p - lp, lp, t_p + t_c, lc, prev.label, curr.label, b, kind) for lp, lc in choices]
+    return [Window(b - t_p - lp, lp, t_p + t_c, lc, prev.label, curr.label, b, kind)
+            for lp, lc in crop_choices(a_p, a_c, max_len - t_p - t_c)]
+
+
+def crop_choices(a_p: int, a_c: int, budget: int) -> list[tuple[int, int]]:
+    """(len_p, len_c) crops of a_p / a_c available frames beside a transition, within budget frames."""
+    if a_p + a_c <= budget:
+        return [(a_p, a_c)]
+    cands = [max(MIN_PREV, budget - a_c), budget // 4, budget // 2, (3 * budget) // 4]
+    choices: list[tuple[int, int]] = []
+    for lp in cands:
+        lp = max(MIN_PREV, min(a_p, lp))
+        lc = min(a_c, budget - lp)
+        if lc >= MIN_CURR and (lp, lc) not in choices:
+            choices.append((lp, lc))
+    return choices
+
+
+def transition_windows(prev: Segment, trans: Segment, curr: Segment, max_len: int = MAX_LEN) -> list[Window]:
+    """All crops of the window around an ANNOTATED transition segment (BABEL): prev | trans | curr
+    adjacent. T is the transition segment widened by the official margins, t_p = min(5, 0.1 n_p) frames
+    of prev and t_c = min(5, 0.1 n_c) of curr (the official BABEL loader widens it so; it computes both
+    margins from n_p, here each side uses its own length). No window when T leaves no room for
+    MIN_PREV + MIN_CURR frames or a side has too few frames (kind "transition", boundary = trans.start)."""
+    if prev.end != trans.start or trans.end != curr.start:
+        raise ValueError(f"windows: segments not adjacent: {prev}, {trans}, {curr}")
+    t_p, t_c = transition_lengths(prev.length, curr.length)
+    a_p, a_c = prev.length - t_p, curr.length - t_c
+    len_t = t_p + trans.length + t_c
+    if a_p < MIN_PREV or a_c < MIN_CURR or max_len - len_t < MIN_PREV + MIN_CURR:
+        return []
+    b = trans.start
+    return [Window(b - t_p - lp, lp, len_t, lc, prev.label, curr.label, b, "transition")
+            for lp, lc in crop_choices(a_p, a_c, max_len - len_t)]
 
 
 def sequence_windows(segments: list[Segment], max_len: int = MAX_LEN,

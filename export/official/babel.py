@@ -71,6 +71,14 @@ def read_labels(release: Path) -> tuple[dict[str, int], list[str]]:
     path = Path(release) / LABEL_FILE
     if not path.is_file():
         raise ReleaseError(f"babel: {path} not found - pass the root of a MultiAct_RELEASE checkout")
+    return read_label_file(path)
+
+
+def read_label_file(path: Path) -> tuple[dict[str, int], list[str]]:
+    """(label map, label_over_twenty) from a babel_label.py file itself, checked (parsed, never run)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ReleaseError(f"babel: label file {path} not found")
     found = _literal_assignments(path, ("label", "label_over_twenty"))
     label_map, used = found["label"], found["label_over_twenty"]
     if not isinstance(label_map, dict) or not all(isinstance(k, str) and isinstance(v, int) for k, v in label_map.items()):

@@ -4,7 +4,8 @@ module imports another module's private (underscore) name.
 
     geometry <- body <- data <- training <- onnx <- evaluation        models <- training
     geometry <- body <- finishing <- onnx, evaluation   (motion finishing, numpy only)
-    (paths: the default locations, importable by all; official: the bring-your-own-checkpoint path, alone)
+    (paths: the default locations, importable by all; official: the bring-your-own-checkpoint path, which
+     imports only paths; data reads the BABEL label map through official.babel)
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ ALLOWED: dict[str, set[str]] = {
     "paths": set(),
     "geometry": set(),
     "body": {"paths", "geometry"},
-    "data": {"paths", "geometry", "body"},
+    "data": {"paths", "geometry", "body", "official"},  # official: the BABEL label file reader
     "models": {"geometry"},
     "training": {"paths", "geometry", "body", "data", "models"},
     "finishing": {"geometry", "body"},
@@ -30,6 +31,7 @@ ALLOWED: dict[str, set[str]] = {
     "official": {"paths"},
     "cli": set(),  # it names the command modules as strings and imports them when a command runs
     "__main__": {"cli"},
+    "train": {"training"},  # export/train.py: `python -m export.train` (torchrun -m export.train)
     "": set(),  # export/__init__.py
 }
 

@@ -23,7 +23,7 @@ import time
 import torch
 
 from ..models import ActorConfig, MACVAEConfig, build_model, config_from_dict, read_checkpoint, save_checkpoint
-from . import losses
+from . import bodies, distributed, losses
 from .examples import Data, corpus_data, synthetic
 
 Tensor = torch.Tensor
@@ -38,25 +38,26 @@ PRESETS = {  # name -> (d_model, n_heads, enc_layers, dec_layers, ff)
 def step_losses(model, batch: Data, body: losses.BodyVertices, eps_zero: bool = False) -> dict[str, Tensor]:
     """Forward + the named loss terms for one batch (which terms: the model config's flags)."""
     cfg = model.config
+    dev = batch.frames.device
     if cfg.kind == "macvae":
         mu_shape = (batch.frames.shape[0], 1 if cfg.shared_latent else 2, cfg.latent)
-        eps = torch.zeros(mu_shape) if eps_zero else None
+        eps = torch.zeros(mu_shape, device=dev) if eps_zero else None
         out = model(batch.frames, batch.prev_len, batch.trans_len, batch.curr_len, batch.prev_action,
                     batch.action, batch.style, eps=eps)
         b, w, fd = batch.frames.shape
         n = batch.trans_len + batch.curr_len
-        f = torch.arange(w)[None, :]
+        f = torch.arange(w, device=dev)[None, :]
         src = (f + batch.prev_len[:, None]).clamp(max=w - 1)  # output frame f <- window frame l_p + f
         target = torch.gather(batch.frames, 1, src[..., None].expand(-1, -1, fd))  # (B, W, 315)
         valid = f < n[:, None]
-        ctx_idx = (batch.prev_len[:, None] - 2 + torch.arange(2)[None, :]).clamp(min=0)  # last 2 S_p frames
+        ctx_idx = (batch.prev_len[:, None] - 2 + torch.arange(2, device=dev)[None, :]).clamp(min=0)  # last 2 S_p frames
         context = torch.gather(batch.frames, 1, ctx_idx[..., None].expand(-1, -1, fd))  # (B, 2, 315)
         target = target * valid[..., None].to(target.dtype)
     else:
-        eps = torch.zeros(batch.frames.shape[0], cfg.latent) if eps_zero else None
+        eps = torch.zeros(batch.frames.shape[0], cfg.latent, device=dev) if eps_zero else None
         out = model(batch.frames, batch.curr_len, batch.action, batch.style, eps=eps)
         target, context = batch.frames, None
-        valid = torch.arange(batch.frames.shape[1])[None, :] < batch.curr_len[:, None]
+        valid = torch.arange(batch.frames.shape[1], device=dev)[None, :] < batch.curr_len[:, None]
     terms = losses.motion_losses(out["motion"], target, valid, body, context=context,
                                  accel_matched=getattr(cfg, "accel_matched", False),
                                  foot_contact=cfg.foot_contact)
@@ -65,7 +66,8 @@ def step_losses(model, batch: Data, body: losses.BodyVertices, eps_zero: bool = 
         keep = (f < batch.prev_len[:, None])[..., None].to(batch.frames.dtype)  # (B, W, 1): S_p only
         prev = batch.frames * keep
         shape = (b, cfg.latent)
-        z_p, z_c = (torch.zeros(shape), torch.zeros(shape)) if eps_zero else (torch.randn(shape), torch.randn(shape))
+        z_p, z_c = ((torch.zeros(shape, device=dev), torch.zeros(shape, device=dev)) if eps_zero
+                    else (torch.randn(shape, device=dev), torch.randn(shape, device=dev)))
         prior_motion = model.sample(prev, batch.prev_len, batch.trans_len, batch.curr_len, batch.action,
                                     batch.style, z_p, z_c)  # (B, W, 315) output time
         terms.update(losses.prior_terms(prior_motion, target, context[:, -1], valid, body))
@@ -284,10 +286,10 @@ def main(argv=None) -> None:
     ap.add_argument("--corpus", default="export/.cache/corpus")
     ap.add_argument("--body", default="public/models/body.bin")
     ap.add_argument("--synthetic", type=int, default=0, help="train on N synthetic examples instead")
+    distributed.add_arguments(ap)
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
-    from ..body.asset import load_body
-    body = losses.BodyVertices.from_body(load_body(args.body), args.vertices)
+    corpus_source = "synthetic"
     if args.synthetic:
         labels, styles = [f"synthetic{i}" for i in range(4)], ["none"]
         tr = synthetic(args.kind, args.synthetic, len(labels), seed=1)
@@ -304,6 +306,10 @@ def main(argv=None) -> None:
                 raise SystemExit(f"train: run {args.name!r} holds a {saved.get('kind')} checkpoint, not {args.kind}")
             canon = saved.get("canon", canon)
         extra = tuple(k for k in args.extra_windows.split(",") if k) if args.kind == "macvae" else ()
+        if corpus.info.get("source") == "babel" and extra:  # BABEL: its own windows only (no extras built)
+            if distributed.env_rank() == 0:
+                print(f"train: a BABEL corpus has no {', '.join(extra)} windows; training on its windows only", flush=True)
+            extra, args.extra_windows = (), ""
         from ..data.extra_windows import MAX_JUNCTION_GAP_CM
         gap = args.max_junction_gap_cm if args.max_junction_gap_cm is not None else MAX_JUNCTION_GAP_CM
         tr = corpus_data(corpus, args.kind, "train", canon, mirrored=None, extra=extra, max_junction_gap_cm=gap)
@@ -313,9 +319,23 @@ def main(argv=None) -> None:
         if len(va) > args.val_windows:
             va = va.take(torch.randperm(len(va), generator=torch.Generator().manual_seed(0))[:args.val_windows])
         source = args.corpus
+        corpus_source = corpus.info.get("source", "bandai-namco")
+    body, body_info = bodies.training_body(corpus_source, args.body, args.vertices, args.smplh)
     run_dir = os.path.join(args.runs, args.name)
     cfg = make_config(args, labels, styles)
+    info = {"data": source, "vertices": args.vertices, "threads": args.threads,
+            "extra_windows": args.extra_windows if args.kind == "macvae" else "", **body_info}
+    if body_info.get("loss_body") == "joints" and distributed.env_rank() == 0:
+        print(f"train: {body_info['note']}", flush=True)
+    if distributed.wanted(args):  # CUDA, torchrun or --scaled: the device / DDP layer (docs/training.md)
+        rt = distributed.setup(args.device)
+        try:
+            distributed.train_scaled(cfg, tr, va, body, run_dir, args.minutes, rt, args.batch_size, args.lr,
+                                     args.seed, args.resume, args.max_steps, args.bf16, args.log_every,
+                                     args.val_every, args.ckpt_every, info, not args.no_mean_init,
+                                     steps=distributed.Steps(step_losses, init_output_bias, mean_target_frame))
+        finally:
+            distributed.teardown(rt)
+        return
     train(cfg, tr, va, body, run_dir, args.minutes, args.batch_size, args.lr, args.seed, args.resume,
-          val_every_s=args.val_every, extra_info={"data": source, "vertices": args.vertices,
-                                                   "threads": args.threads,
-                                                   "extra_windows": args.extra_windows if args.kind == "macvae" else ""}, mean_init=not args.no_mean_init)
+          val_every_s=args.val_every, extra_info=info, mean_init=not args.no_mean_init, max_steps=args.max_steps)
