@@ -26,9 +26,10 @@ def sinusoidal(positions: Tensor, dim: int) -> Tensor:
     """
     if dim % 2 != 0 or dim <= 0:
         raise ValueError(f"layers.sinusoidal: dim must be a positive even number, got {dim}")
-    half = torch.arange(dim // 2, dtype=torch.float32, device=positions.device)  # (dim/2,)
+    dtype = torch.get_default_dtype()  # float32 (float64 only in exactness tests)
+    half = torch.arange(dim // 2, dtype=dtype, device=positions.device)  # (dim/2,)
     freq = torch.exp(half * (-2.0 * math.log(10000.0) / dim))  # (dim/2,)
-    angle = positions.to(torch.float32)[..., None] * freq  # (B, L, dim/2)
+    angle = positions.to(dtype)[..., None] * freq  # (B, L, dim/2)
     # interleave sin/cos: (B, L, dim/2, 2) -> (B, L, dim)
     return torch.stack((torch.sin(angle), torch.cos(angle)), -1).flatten(-2)
 
@@ -54,7 +55,7 @@ def layered_encoding(length: int, split: Tensor, dim: int) -> Tensor:
 
 def padding_mask(valid: Tensor, queries: int) -> Tensor:
     """Key padding: valid (B, Lk) bool -> additive (B, 1, queries, Lk)."""
-    blocked = torch.where(valid, 0.0, NEG).to(torch.float32)  # (B, Lk)
+    blocked = torch.where(valid, 0.0, NEG).to(torch.get_default_dtype())  # (B, Lk)
     return blocked[:, None, None, :].expand(-1, 1, queries, -1)
 
 
@@ -62,7 +63,7 @@ def causal_mask(f: Tensor) -> Tensor:
     """Additive (B, 1, L, L) mask from frame indices f (B, L): query i sees keys j <= i.
 
     Built from the batch-shaped index so an exporter cannot fold it into an (L, L) constant."""
-    return torch.where(f[:, None, :] <= f[:, :, None], 0.0, NEG).to(torch.float32)[:, None]
+    return torch.where(f[:, None, :] <= f[:, :, None], 0.0, NEG).to(torch.get_default_dtype())[:, None]
 
 
 def _activation(name: str):

@@ -3,6 +3,8 @@
     python -m export bundle --macvae runs/macvae/ckpt.pt --actor runs/actor/ckpt.pt \
         --corpus export/.cache/corpus [--out public/models] [--fixtures tests/fixtures]
     python -m export bundle --dev export/.cache/devbundle     # untrained pair for wiring the page
+    python -m export bundle --macvae runs/babel/ckpt.pt --corpus <BABEL corpus> --out public/models/babel
+        (a BABEL corpus: export/onnx/babel_bundle.py; body null, the user's SMPL-H)
 
 Corpus statistics (default lengths per label, (prev, next) pairs with counts, the neutral pose) come
 from the TRAINING split only (bundle_stats); sha256 and byte sizes are computed from the files written.
@@ -149,15 +151,31 @@ def bundle_stats(corpus_path: str, window_kind: str | None = None) -> BundleStat
     face-front canonicalized about itself with its height kept.
     window_kind: only windows of that corpus kind ("phase" | "junction"; None = all) count, e.g.
     "phase" for models trained on a corpus build that had no junction windows yet."""
-    import torch
-
     from ..data.corpus_data import load_corpus
-    from ..training.examples import canonical_segments
     c = load_corpus(corpus_path)
     widx = c.window_indices("train", kind=window_kind) if window_kind else c.window_indices("train")
     wins = [c.windows[i] for i in widx]
     if not wins:
         raise ValueError(f"bundle.bundle_stats: {corpus_path} has no training windows")
+    lengths = label_lengths(c, wins)
+    counts: dict[tuple[str, str], int] = {}
+    for w in wins:
+        counts[(w["label_p"], w["label_c"])] = counts.get((w["label_p"], w["label_c"]), 0) + 1
+    pairs = [{"prev": p, "next": n, "count": k} for (p, n), k in sorted(counts.items())]
+    stand = c.segment_indices("train", mirrored=False, label="stand")
+    if not stand:
+        raise ValueError(f"bundle.bundle_stats: {corpus_path} has no training 'stand' segment")
+    neutral = medoid_middle_frame(c, stand)
+    n_train = len(wins)
+    n_segs = len(c.segment_indices("train"))
+    trained_on = (f"Bandai-Namco-Research-Motiondataset 1 and 2 (CC BY-NC 4.0), retargeted to the CC0 "
+                  f"MakeHuman body at 20 fps: {n_train} training windows [S_p, T, S_c] (MACVAE) and "
+                  f"{n_segs} single-action segments (ACTOR), mirrored copies included")
+    return BundleStats(list(c.labels), list(c.styles), lengths, pairs, neutral.double().tolist(), trained_on)
+
+
+def label_lengths(c, wins: list[dict]) -> dict[str, dict[str, int]]:
+    """default_lengths (bundle_stats' rule) of every corpus label from the training windows `wins`."""
     all_t = float(np.mean([w["len_t"] for w in wins]))
     lengths = {}
     for lab in c.labels:
@@ -169,27 +187,23 @@ def bundle_stats(corpus_path: str, window_kind: str | None = None) -> BundleStat
             segs = [c.segments[i]["length"] for i in c.segment_indices("train", label=lab)]
             act = float(np.mean(segs)) if segs else float(np.mean([w["len_c"] for w in wins]))
         lengths[lab] = {"transition": int(round(trans)), "action": int(np.clip(round(act), 10, MAX_DEFAULT_ACTION))}
-    counts: dict[tuple[str, str], int] = {}
-    for w in wins:
-        counts[(w["label_p"], w["label_c"])] = counts.get((w["label_p"], w["label_c"]), 0) + 1
-    pairs = [{"prev": p, "next": n, "count": k} for (p, n), k in sorted(counts.items())]
-    stand = c.segment_indices("train", mirrored=False, label="stand")
-    if not stand:
-        raise ValueError(f"bundle.bundle_stats: {corpus_path} has no training 'stand' segment")
+    return lengths
+
+
+def medoid_middle_frame(c, segment_ids: list[int]) -> "torch.Tensor":
+    """The medoid (joint rotations) of the middle frames of these segments, face-front canonicalized
+    about itself with its height kept, (315,)."""
+    import torch
+
+    from ..training.examples import canonical_segments
     mids = []
-    for i in stand:
+    for i in segment_ids:
         seg = c.segment(i)
         mids.append(seg.motion[len(seg.motion) // 2])
     mids = torch.from_numpy(np.stack(mids))  # (S, 315)
     canon = canonical_segments(mids[:, None, :], torch.ones(len(mids), dtype=torch.long))[:, 0]  # (S, 315)
     d = torch.cdist(canon[:, 6:312], canon[:, 6:312]).sum(1)
-    neutral = canon[int(torch.argmin(d))]
-    n_train = len(wins)
-    n_segs = len(c.segment_indices("train"))
-    trained_on = (f"Bandai-Namco-Research-Motiondataset 1 and 2 (CC BY-NC 4.0), retargeted to the CC0 "
-                  f"MakeHuman body at 20 fps: {n_train} training windows [S_p, T, S_c] (MACVAE) and "
-                  f"{n_segs} single-action segments (ACTOR), mirrored copies included")
-    return BundleStats(list(c.labels), list(c.styles), lengths, pairs, neutral.double().tolist(), trained_on)
+    return canon[int(torch.argmin(d))]
 
 
 def _training_record(ckpt: str) -> dict:
@@ -302,6 +316,14 @@ def write_bundle(out_dir: str, macvae_ckpt: str, actor_ckpt: str, stats: BundleS
     return m
 
 
+def _is_babel(corpus_path: str) -> bool:
+    info = os.path.join(corpus_path, "build_info.json")
+    if not os.path.isfile(info):
+        return False
+    with open(info) as f:
+        return json.load(f).get("source") == "babel"
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(prog="python -m export bundle", description=__doc__.split("\n")[0])
     ap.add_argument("--dev", help="write an untrained dev bundle into this folder and stop")
@@ -318,6 +340,13 @@ def main(argv=None) -> None:
     if args.dev:
         m = write_dev_bundle(args.dev, args.body)
         print(f"dev bundle in {args.dev}: {[e['file'] for e in m['models']]}")
+        return
+    if args.macvae and _is_babel(args.corpus):  # a BABEL corpus: export/onnx/babel_bundle.py
+        from .babel_bundle import write_babel_bundle
+        m = write_babel_bundle(args.out, args.macvae, args.corpus, args.actor,
+                               "multiact-babel" if args.id == "bandai-namco-default" else args.id, not args.plain)
+        print(f"wrote {os.path.join(args.out, 'manifest.json')} (BABEL, body null: the user's SMPL-H) with "
+              f"{len(m['labels'])} labels, {len(m['pairs_seen'])} pairs, models {[e['file'] for e in m['models']]}")
         return
     if not (args.macvae and args.actor):
         ap.error("--macvae and --actor checkpoints are required (or --dev DIR)")
