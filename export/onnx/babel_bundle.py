@@ -96,7 +96,8 @@ def write_babel_bundle(out_dir: str, macvae_ckpt: str, corpus_path: str, actor_c
         entries.append(bundle_mod.model_entry(path, cfg, f"{kind}.onnx"))
     m = {
         "format": bundle_mod.FORMAT, "version": bundle_mod.VERSION, "id": bundle_id, "fps": 20, "window": 120,
-        "labels": stats.labels, "styles": [],  # BABEL has no styles (the models' style input is 0) "default_lengths": stats.default_lengths,
+        "labels": stats.labels, "styles": [],  # BABEL has no styles (the models' style input is 0)
+        "default_lengths": stats.default_lengths,
         "pairs_seen": stats.pairs_seen, "neutral_pose": [float(x) for x in stats.neutral_pose],
         "trained_on": stats.trained_on, "license": LICENSE, "attribution": ATTRIBUTION,
         "body": None,  # the user's SMPL-H (the page's Load SMPL-H...); the CC0 body stands in until then
