@@ -204,6 +204,7 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
         if elapsed - last_log >= log_every_s:
             _log(run_dir, {"step": step, "elapsed_s": round(elapsed, 1), "wall_s": round(time.time() - wall0, 1),
                            "steps_per_cpu_s": round(log_steps / max(elapsed - log_t, 1e-9), 3),
+                           "windows_per_cpu_s": round(log_steps * batch_size / max(elapsed - log_t, 1e-9), 2),
                            **{k: round(v / log_steps, 6) for k, v in acc.items()}})
             last_log, log_steps, log_t, acc = elapsed, 0, elapsed, {}
         if elapsed - last_val >= val_every_s:
