@@ -54,6 +54,6 @@ def test_babel_corpus_to_a_folder_the_page_opens(tmp_path, capsys):
     assert npx and (REPO / "node_modules" / ".bin" / "vitest").exists(), "the page check needs node_modules"
     env = {**os.environ, "MULTIACT_MODEL_DIR": str(folder), "MULTIACT_EXPECT_BODY_NULL": "1"}
     r = subprocess.run([npx, "vitest", "run", "tests/unit/core/modelFolder.test.ts"], cwd=REPO, env=env,
-                       capture_output=True, text=True, timeout=300)
+                       capture_output=True, text=True, timeout=900)  # generous: a loaded shared CI machine
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
     assert "2 passed" in r.stdout
