@@ -35,7 +35,7 @@ describe(`model folder ${path.relative(ROOT, DIR) || DIR}`, () => {
       await verifyModelBytes(bytes, e.file, e.bytes, e.sha256);
     }
     expect(modelOf(m, 'macvae')).toBeDefined();
-  });
+  }, 120_000);
 
   it('runs the page loop from the neutral pose over three labels', async () => {
     const m = parseManifest(fs.readFileSync(path.join(DIR, 'manifest.json'), 'utf8'));
@@ -70,5 +70,5 @@ describe(`model folder ${path.relative(ROOT, DIR) || DIR}`, () => {
       for (const a of [r.transition, r.action]) for (let k = 0; k < a.length; k++) expect(Number.isFinite(a[k])).toBe(true);
     });
     await runner.release();
-  }, 60_000);
+  }, 240_000); // generous: it took 32 s at load average 25 on the shared 2-core machine
 });
