@@ -54,6 +54,8 @@ PIPELINE: list[tuple[str, list[Command]]] = [
     ("bundle", [
         Command("bundle", "export.onnx.bundle",
                 "public/models/{manifest.json, macvae.onnx, actor.onnx} and the step fixtures"),
+        Command("babel-bundle", "export.onnx.babel_bundle",
+                "a model folder (body null) from a BABEL-trained checkpoint, for ?model=<folder>/ (docs/training.md)"),
         Command("onnx", "export.onnx.onnx_export", "one checkpoint to a contract ONNX file"),
         Command("fast-onnx", "export.onnx.fast_attention", "one checkpoint to ONNX in the exact fast decoder form"),
         Command("optimize", "export.onnx.optimize", "graph variants of an ONNX file (optimised, fp16 weights, int8)"),

@@ -17,6 +17,7 @@ git-ignored).
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 
@@ -113,3 +114,17 @@ def write_babel_bundle(out_dir: str, macvae_ckpt: str, corpus_path: str, actor_c
         if sha256_file(p) != e["sha256"] or os.path.getsize(p) != e["bytes"]:
             raise RuntimeError(f"babel_bundle: {p} does not match its manifest entry")
     return m
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m export babel-bundle", description=__doc__.split("\n")[0])
+    ap.add_argument("--macvae", required=True)
+    ap.add_argument("--actor")
+    ap.add_argument("--corpus", required=True, help="the BABEL corpus the checkpoint trained on")
+    ap.add_argument("--out", default="public/models/babel")
+    ap.add_argument("--id", default="multiact-babel")
+    ap.add_argument("--plain", action="store_true", help="export the plain decoder instead of the fast form")
+    args = ap.parse_args(argv)
+    m = write_babel_bundle(args.out, args.macvae, args.corpus, args.actor, args.id, not args.plain)
+    print(f"wrote {os.path.join(args.out, 'manifest.json')} (BABEL, body null: the user's SMPL-H) with "
+          f"{len(m['labels'])} labels, {len(m['pairs_seen'])} pairs, models {[e['file'] for e in m['models']]}")

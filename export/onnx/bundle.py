@@ -3,8 +3,7 @@
     python -m export bundle --macvae runs/macvae/ckpt.pt --actor runs/actor/ckpt.pt \
         --corpus export/.cache/corpus [--out public/models] [--fixtures tests/fixtures]
     python -m export bundle --dev export/.cache/devbundle     # untrained pair for wiring the page
-    python -m export bundle --macvae runs/babel/ckpt.pt --corpus <BABEL corpus> --out public/models/babel
-        (a BABEL corpus: export/onnx/babel_bundle.py; body null, the user's SMPL-H)
+    (a BABEL-trained checkpoint: python -m export babel-bundle, export/onnx/babel_bundle.py)
 
 Corpus statistics (default lengths per label, (prev, next) pairs with counts, the neutral pose) come
 from the TRAINING split only (bundle_stats); sha256 and byte sizes are computed from the files written.
@@ -316,14 +315,6 @@ def write_bundle(out_dir: str, macvae_ckpt: str, actor_ckpt: str, stats: BundleS
     return m
 
 
-def _is_babel(corpus_path: str) -> bool:
-    info = os.path.join(corpus_path, "build_info.json")
-    if not os.path.isfile(info):
-        return False
-    with open(info) as f:
-        return json.load(f).get("source") == "babel"
-
-
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(prog="python -m export bundle", description=__doc__.split("\n")[0])
     ap.add_argument("--dev", help="write an untrained dev bundle into this folder and stop")
@@ -340,13 +331,6 @@ def main(argv=None) -> None:
     if args.dev:
         m = write_dev_bundle(args.dev, args.body)
         print(f"dev bundle in {args.dev}: {[e['file'] for e in m['models']]}")
-        return
-    if args.macvae and _is_babel(args.corpus):  # a BABEL corpus: export/onnx/babel_bundle.py
-        from .babel_bundle import write_babel_bundle
-        m = write_babel_bundle(args.out, args.macvae, args.corpus, args.actor,
-                               "multiact-babel" if args.id == "bandai-namco-default" else args.id, not args.plain)
-        print(f"wrote {os.path.join(args.out, 'manifest.json')} (BABEL, body null: the user's SMPL-H) with "
-              f"{len(m['labels'])} labels, {len(m['pairs_seen'])} pairs, models {[e['file'] for e in m['models']]}")
         return
     if not (args.macvae and args.actor):
         ap.error("--macvae and --actor checkpoints are required (or --dev DIR)")

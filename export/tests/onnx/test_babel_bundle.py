@@ -1,5 +1,5 @@
 """The whole BABEL path on synthetic files in the BABEL JSON / AMASS npz layouts: corpus -> 2 training
-steps (python -m export train) -> ONNX export + bundle (python -m export bundle) -> the page's
+steps (python -m export train) -> ONNX export + bundle (python -m export babel-bundle) -> the page's
 manifest loader and MultiAct loop accept the folder (tests/unit/core/modelFolder.test.ts, vitest)."""
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import pytest
 
 from export.data import babel_corpus, babel_synthetic
 from export.models import read_checkpoint
-from export.onnx import bundle
+from export.onnx import babel_bundle
 from export.training import train
 
 pytestmark = pytest.mark.usefixtures("one_thread")
@@ -41,7 +41,7 @@ def test_babel_corpus_to_a_folder_the_page_opens(tmp_path, capsys):
     assert len(rates) == 2 and all(x > 0 for x in rates)  # the log reports windows per second
 
     folder = tmp_path / "site" / "models" / "babel"
-    bundle.main(["--macvae", str(ckpt), "--corpus", str(corpus), "--out", str(folder), "--plain"])
+    babel_bundle.main(["--macvae", str(ckpt), "--corpus", str(corpus), "--out", str(folder), "--plain"])
     m = json.loads((folder / "manifest.json").read_text())
     assert m["body"] is None and m["styles"] == [] and m["id"] == "multiact-babel"
     assert m["labels"] == sorted(babel_synthetic.OVER_TWENTY)
