@@ -52,8 +52,7 @@ class Steps:
     """The single-process loop's pieces this layer runs (export/training/train.py passes its own, so
     the two loops share one step and this module does not import train.py)."""
     step_losses: Callable
-    init_output_bias: Callable
-    mean_target_frame: Callable
+    init_output: Callable  # (model, train_data, mean_init) -> what the log records
 
 
 @dataclass(frozen=True)
@@ -203,8 +202,7 @@ def train_scaled(model_config, train_data: Data, val_data: Data, body: losses.Bo
         opt_state = state["optimizer"]
     else:
         model = build_model(model_config)
-        if mean_init:
-            steps.init_output_bias(model, steps.mean_target_frame(train_data, getattr(model_config, "seam_offset", False)))
+        steps.init_output(model, train_data, mean_init)
         opt_state = None
         if rt.main:
             for name in ("log.txt", "curve.jsonl"):

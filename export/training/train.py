@@ -128,6 +128,18 @@ def init_output_bias(model, mean_frame: Tensor) -> None:
         layer.bias.copy_(mean_frame.to(layer.bias.dtype))
 
 
+def init_output(model, train_data: Data, mean_init: bool = True) -> str:
+    """The output layer's start (seam_offset: hold the anchor; else the mean target frame); returns
+    what the log records."""
+    if getattr(model.config, "seam_offset", False):
+        init_hold_start(model)
+        return "hold start (zero residual)"
+    if mean_init:
+        init_output_bias(model, mean_target_frame(train_data))
+        return "mean target frame"
+    return "default"
+
+
 def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVertices, run_dir: str,
           minutes: float, batch_size: int = 32, lr: float = 1e-4, seed: int = 0, resume: bool = False,
           log_every_s: float = 20.0, val_every_s: float = 60.0, ckpt_every_s: float = 60.0,
@@ -156,17 +168,13 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
             if os.path.exists(os.path.join(run_dir, name)):
                 os.remove(os.path.join(run_dir, name))
         model = build_model(model_config)
-        hold = getattr(model_config, "seam_offset", False)
-        if hold:
-            init_hold_start(model)
-        elif mean_init:
-            init_output_bias(model, mean_target_frame(train_data))
+        output_init = init_output(model, train_data, mean_init)
         opt = torch.optim.AdamW(model.parameters(), lr=lr)
         n_params = sum(p.numel() for p in model.parameters())
         _log(run_dir, {"event": "start", "config": model_config.to_dict(), "params": n_params,
                        "train": len(train_data), "val": len(val_data), "batch_size": batch_size, "lr": lr,
                        "seed": seed, "minutes": minutes, "weights": losses.WEIGHTS.to_dict(),
-                       "output_bias": "hold start (zero residual)" if hold else "mean target frame" if mean_init else "default",
+                       "output_bias": output_init,
                        **(extra_info or {})})
     model.train()
 
@@ -349,7 +357,7 @@ def main(argv=None) -> None:
             distributed.train_scaled(cfg, tr, va, body, run_dir, args.minutes, rt, args.batch_size, args.lr,
                                      args.seed, args.resume, args.max_steps, args.bf16, args.log_every,
                                      args.val_every, args.ckpt_every, info, not args.no_mean_init,
-                                     steps=distributed.Steps(step_losses, init_output_bias, mean_target_frame))
+                                     steps=distributed.Steps(step_losses, init_output))
         finally:
             distributed.teardown(rt)
         return

@@ -15,11 +15,11 @@ from export.models import MACVAEConfig, read_checkpoint
 from export.training import distributed, losses
 from export.training.bodies import joint_positions
 from export.training.examples import Data, synthetic
-from export.training.train import init_output_bias, mean_target_frame, step_losses
+from export.training.train import init_output, step_losses
 from export.body.asset import load_body
 
 pytestmark = pytest.mark.usefixtures("one_thread")
-STEPS = distributed.Steps(step_losses, init_output_bias, mean_target_frame)
+STEPS = distributed.Steps(step_losses, init_output)
 LABELS = ("a", "b", "c", "d")
 
 
