@@ -33,10 +33,11 @@ describe('embed', { timeout: 400_000 }, () => {
 
   it('keyboard builds a timeline; the embed plays it in an iframe and obeys its host only', async (t) => {
     const { page, errors } = await openFresh(app);
-    // Keyboard only: focus the first palette chip, Enter adds it; Tab to the next, Enter again.
+    // Keyboard only: focus the first palette chip, Enter adds it; ArrowRight to the next (the palette is
+    // one Tab stop with a roving tabindex), Enter again.
     await page.locator('.palette-chip').first().focus();
     await page.keyboard.press('Enter');
-    await page.keyboard.press('Tab');
+    await page.keyboard.press('ArrowRight');
     await page.keyboard.press('Enter');
     await waitGenerated(page, 2);
     // On the timeline: Alt+ArrowRight moves the selected (last added) chip... it is last; move it left.
