@@ -57,6 +57,8 @@ class MACVAEConfig(ModelConfig):
     foot_contact: bool = False   # training: foot velocity ~ 0 where the real foot is planted
     accel_matched: bool = False  # training: acceleration L1 against the real one in m/s^2 (not the official m/frame^2 smoothness)
     kl_ramp: bool = False        # training: KL weight ramps from WEIGHTS.kl to WEIGHTS.kl_final (losses.kl_weight)
+    prev_memory: int = 0         # decoder cross-attention also sees the last k S_p frames (residuals on the anchor)
+    label_memory: bool = False   # decoder cross-attention also sees a token of the action label (noise-free)
     kind: str = field(default="macvae", init=False)
 
     D_MODEL_MULTIPLE: ClassVar[int] = 4  # the layered encoding: two halves of sinusoid pairs
@@ -69,6 +71,8 @@ class MACVAEConfig(ModelConfig):
             return "post_residual needs seam_offset (it smooths residuals on the last S_p frame)"
         if self.canon not in CANONS:
             return f"canon must be one of {CANONS}, got {self.canon!r}"
+        if not 0 <= self.prev_memory < self.window:
+            return f"prev_memory must be an int in [0, window), got {self.prev_memory!r}"
         if not (self.prevnet_frames == "all" or (isinstance(self.prevnet_frames, int)
                                                  and 1 <= self.prevnet_frames < self.window)):
             return f"prevnet_frames must be 'all' or an int in [1, window), got {self.prevnet_frames!r}"
@@ -109,6 +113,10 @@ class MACVAE(nn.Module):
         # decoder
         self.decoder = L.Decoder(c.dec_layers, d, c.n_heads, c.ff, c.dropout, c.activation)
         self.dec_out = L.TemporalConv(d, c.frame_dim, c.conv_kernel, causal=True)
+        # extra decoder memory (issue #15): the last k S_p frames and a label token, seen by every query
+        self.mem_prev = nn.Linear(c.frame_dim, d) if c.prev_memory else None
+        self.mem_prev_pos = nn.Parameter(0.02 * torch.randn(c.prev_memory, d)) if c.prev_memory else None
+        self.mem_label = nn.Embedding(nl, d) if c.label_memory else None
         # postprocessor: starts as the identity (centre tap = I), learns the seam smoothing
         fd, k = c.frame_dim, c.post_kernel
         self.post = L.TemporalConv(fd, fd, k, causal=False, groups=fd if c.post_residual else 1)
@@ -170,6 +178,32 @@ class MACVAE(nn.Module):
         rows = rot6d_to_matrix(d6)[..., :2, :].reshape(b, 312)  # (B, 52, 2, 3) -> (B, 312)
         return torch.cat((rows, a[:, 312:]), 1)
 
+    def extra_memory(self, prev: Tensor, prev_len: Tensor, action: Tensor | None,
+                     anchor: Tensor | None) -> tuple[Tensor, Tensor] | None:
+        """The decoder memory beside z (prev_memory, label_memory): tokens (B, M, D) and valid (B, M) bool,
+        or None without those flags. Prev tokens: frame prev_len-k+j (j = 0..k-1) as a residual on the
+        anchor (seam_offset) through a linear map, plus a learned position j; absent (before frame 0)
+        = not valid. Label token: an embedding of `action`."""
+        c = self.config
+        if not c.prev_memory and not c.label_memory:
+            return None
+        b, w, fd = prev.shape
+        toks, valid = [], []
+        if c.prev_memory:
+            k = c.prev_memory
+            idx = prev_len[:, None] - k + torch.arange(k, device=prev.device)[None, :]  # (B, k)
+            frames = torch.gather(prev, 1, idx.clamp(min=0, max=w - 1)[..., None].expand(b, k, fd))  # (B, k, 315)
+            if anchor is not None:
+                frames = frames - anchor  # anchor (B, 1, 315)
+            toks.append(self.mem_prev(frames) + self.mem_prev_pos)  # (B, k, D)
+            valid.append(idx >= 0)
+        if c.label_memory:
+            if action is None:
+                raise ValueError("MACVAE.decode: label_memory needs the action ids")
+            toks.append(self.mem_label(action)[:, None, :])  # (B, 1, D)
+            valid.append(torch.ones(b, 1, dtype=torch.bool, device=prev.device))
+        return torch.cat(toks, 1), torch.cat(valid, 1)
+
     def prior(self, prev: Tensor, prev_len: Tensor, action: Tensor, style: Tensor) -> tuple[Tensor, Tensor]:
         """PrevNet + CurrNet: -> mu, logvar (B, K, D)."""
         s = self.prevnet_frames(prev, prev_len)
@@ -184,8 +218,9 @@ class MACVAE(nn.Module):
         return torch.stack((mu_p, mu_c), 1), torch.stack((lv_p, lv_c), 1)
 
     def decode(self, prev: Tensor, prev_len: Tensor, trans_len: Tensor, curr_len: Tensor,
-               z: Tensor) -> Tensor:
-        """z (B, K, D) -> motion (B, W, 315) in output time, zero from trans_len+curr_len on."""
+               z: Tensor, action: Tensor | None = None) -> Tensor:
+        """z (B, K, D) -> motion (B, W, 315) in output time, zero from trans_len+curr_len on.
+        action (B,) is needed with label_memory."""
         c = self.config
         b, w, fd = prev.shape
         f = L.frame_index(b, w, prev.device)  # (B, W)
@@ -197,10 +232,15 @@ class MACVAE(nn.Module):
         else:
             queries = L.sinusoidal(f, c.d_model)
         valid = f < n
-        self_mask = L.padding_mask(valid, w) + L.causal_mask(f)
-        h = self.decoder(queries, memory, self_mask, L.padding_mask(valid, w))
-        out = self.dec_out(h)  # (B, W, 315) output time
         anchor = self.anchor_frame(prev, prev_len)[:, None, :] if c.seam_offset else None  # (B, 1, 315)
+        mem_valid = valid
+        extra = self.extra_memory(prev, prev_len, action, anchor)
+        if extra is not None:
+            memory = torch.cat((memory, extra[0]), 1)  # (B, W + M, D)
+            mem_valid = torch.cat((valid, extra[1]), 1)
+        self_mask = L.padding_mask(valid, w) + L.causal_mask(f)
+        h = self.decoder(queries, memory, self_mask, L.padding_mask(mem_valid, w))
+        out = self.dec_out(h)  # (B, W, 315) output time
         if c.seam_offset and not c.post_residual:
             out = out + anchor  # broadcast over W
         # postprocessor over [S_p, T~, S_c~, last generated frame repeated] in window time
@@ -234,7 +274,7 @@ class MACVAE(nn.Module):
         if eps is None:
             eps = torch.randn_like(post_mu)
         z = L.reparameterize(post_mu, post_lv, eps)
-        motion = self.decode(prev, prev_len, trans_len, curr_len, z)
+        motion = self.decode(prev, prev_len, trans_len, curr_len, z, action)
         return {"motion": motion, "post_mu": post_mu, "post_logvar": post_lv,
                 "prior_mu": prior_mu, "prior_logvar": prior_lv}
 
@@ -243,7 +283,7 @@ class MACVAE(nn.Module):
         """generate() without input checks (what the ONNX graph computes); prev is (B, W, 315)."""
         mu, lv = self.prior(prev, prev_len, action, style)
         eps = z_c[:, None] if self.config.shared_latent else torch.stack((z_p, z_c), 1)  # (B, K, D)
-        return self.decode(prev, prev_len, trans_len, curr_len, L.reparameterize(mu, lv, eps))
+        return self.decode(prev, prev_len, trans_len, curr_len, L.reparameterize(mu, lv, eps), action)
 
     @torch.no_grad()
     def generate(self, prev: Tensor, prev_len: Tensor, trans_len: Tensor, curr_len: Tensor,

@@ -88,7 +88,7 @@ class FastMACVAE(_FastForm, MACVAE):
     """MACVAE with the exact fast decoder (module docstring). Build with `FastMACVAE.of(model)`."""
 
     def decode(self, prev: Tensor, prev_len: Tensor, trans_len: Tensor, curr_len: Tensor,
-               z: Tensor) -> Tensor:
+               z: Tensor, action: Tensor | None = None) -> Tensor:
         c = self.config
         b, w, fd = prev.shape
         n = trans_len + curr_len  # (B,)
@@ -98,6 +98,11 @@ class FastMACVAE(_FastForm, MACVAE):
         mem = torch.stack((z_p, z_c), 1)  # (B, 2, D)
         counts = torch.stack((trans_len, n - trans_len), 1).to(torch.float32)  # (B, 2)
         log_count = torch.where(counts > 0, torch.log(counts.clamp(min=1.0)), torch.full_like(counts, L.NEG))
+        anchor = self.anchor_frame(prev, prev_len)[:, None, :] if c.seam_offset else None  # (B, 1, 315)
+        extra = self.extra_memory(prev, prev_len, action, anchor)
+        if extra is not None:  # extra tokens appear once each: log count 0, or NEG where absent
+            mem = torch.cat((mem, extra[0]), 1)  # (B, 2 + M, D)
+            log_count = torch.cat((log_count, torch.where(extra[1], 0.0, L.NEG).to(log_count.dtype)), 1)
         queries = L.layered_encoding(lg, trans_len, c.d_model) if c.layered_pe else L.sinusoidal(f, c.d_model)
         valid = f < n[:, None]
         self_mask = L.padding_mask(valid, lg) + L.causal_mask(f)
@@ -107,7 +112,6 @@ class FastMACVAE(_FastForm, MACVAE):
             x = layer.norm2(x + folded_cross_attention(layer.cross_attn, x, mem, log_count))
             x = _ff(layer, x)
         out = self.dec_out(self.decoder.norm(x))  # (B, L, 315) output time
-        anchor = self.anchor_frame(prev, prev_len)[:, None, :] if c.seam_offset else None  # (B, 1, 315)
         if c.seam_offset and not c.post_residual:
             out = out + anchor  # residual on the last S_p frame
         # postprocessor on output frames 0..L-1, i.e. window time prev_len + f, with its reach r:

@@ -140,10 +140,29 @@ def init_output(model, train_data: Data, mean_init: bool = True) -> str:
     return "default"
 
 
+def sampling_weights(data: Data, change_weight: float) -> Tensor | None:
+    """Per-window draw weights (N,): change_weight for windows whose label changes, 1 for the rest; None
+    for uniform epochs (change_weight 1, or ACTOR data)."""
+    if change_weight == 1.0 or data.prev_action is None:
+        return None
+    if change_weight <= 0:
+        raise ValueError(f"train: change_weight must be > 0, got {change_weight}")
+    change = (data.prev_action != data.action).to(torch.float64)
+    return 1.0 + (change_weight - 1.0) * change
+
+
+def epoch_order(n: int, weights: Tensor | None, gen: torch.Generator) -> Tensor:
+    """One epoch's order of n windows: a permutation (weights None), or n draws with replacement by weight."""
+    if weights is None:
+        return torch.randperm(n, generator=gen)
+    return torch.multinomial(weights, n, replacement=True, generator=gen)
+
+
 def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVertices, run_dir: str,
           minutes: float, batch_size: int = 32, lr: float = 1e-4, seed: int = 0, resume: bool = False,
           log_every_s: float = 20.0, val_every_s: float = 60.0, ckpt_every_s: float = 60.0,
-          max_steps: int | None = None, extra_info: dict | None = None, mean_init: bool = True) -> dict:
+          max_steps: int | None = None, extra_info: dict | None = None, mean_init: bool = True,
+          warmup_steps: int = 0, change_weight: float = 1.0) -> dict:
     """The training loop. The budget is CPU time of this process (time.process_time, one thread),
     summed over all resumes: on a shared machine wall-clock would hand runs unequal compute.
     Validation time is not counted. Logs give both CPU seconds (elapsed_s) and wall seconds."""
@@ -199,19 +218,23 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
     t0, base, wall0 = time.process_time(), elapsed, time.time()
     last_log = last_val = last_ckpt = elapsed
     log_steps, log_t, acc = 0, elapsed, {}
-    order, pos = torch.randperm(len(train_data), generator=gen), 0
+    draw = sampling_weights(train_data, change_weight)
+    order, pos = epoch_order(len(train_data), draw, gen), 0
     if not resume:
         v = validate(model, val_data, body, 64)
         _log(run_dir, {"elapsed_s": 0.0, "step": 0, **{f"val_{k}": round(x, 6) for k, x in v.items()}}, "curve.jsonl")
     while elapsed < budget and (max_steps is None or step < max_steps):
         if pos + batch_size > len(order):
-            order, pos = torch.randperm(len(train_data), generator=gen), 0
+            order, pos = epoch_order(len(train_data), draw, gen), 0
         batch = train_data.take(order[pos:pos + batch_size])
         pos += batch_size
         terms = step_losses(model, batch, body)
         loss = losses.total(terms, kl=losses.kl_weight(elapsed / budget, getattr(model.config, "kl_ramp", False)))
         if not torch.isfinite(loss):
             raise FloatingPointError(f"train: loss is {loss.item()} at step {step}: {({k: float(v) for k, v in terms.items()})}")
+        if warmup_steps:
+            for g in opt.param_groups:
+                g["lr"] = lr * min(1.0, (step + 1) / warmup_steps)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
@@ -262,7 +285,8 @@ def make_config(args, labels: list[str], styles: list[str]):
     return MACVAEConfig(**common, canon=args.canon, shared_latent=args.shared_latent,
                         prevnet_frames=pf if pf == "all" else int(pf), seam_offset=args.seam_offset,
                         post_residual=args.post_residual and args.seam_offset, prior_loss=args.prior_loss, foot_contact=args.foot_contact,
-                        accel_matched=args.accel_matched, kl_ramp=args.kl_ramp)
+                        accel_matched=args.accel_matched, kl_ramp=args.kl_ramp,
+                        prev_memory=args.prev_memory, label_memory=args.label_memory)
 
 
 def main(argv=None) -> None:
@@ -292,6 +316,15 @@ def main(argv=None) -> None:
     ap.add_argument("--foot-contact", action=flag, default=True, help="foot velocity ~ 0 where the real foot is planted")
     ap.add_argument("--accel-matched", action=flag, default=True, help="MACVAE: acceleration L1 vs the real one, m/s^2")
     ap.add_argument("--kl-ramp", action=flag, default=True, help="MACVAE: KL weight ramps to WEIGHTS.kl_final")
+    ap.add_argument("--prev-memory", type=int, default=0,
+                    help="MACVAE: the decoder's cross-attention also sees the last k S_p frames (0 = off)")
+    ap.add_argument("--label-memory", action=flag, default=False,
+                    help="MACVAE: the decoder's cross-attention also sees a token of the action label")
+    ap.add_argument("--warmup-steps", type=int, default=0,
+                    help="learning rate ramps linearly from 0 over the first N steps (0 = off)")
+    ap.add_argument("--change-weight", type=float, default=1.0,
+                    help="MACVAE: windows whose label changes (real or synthesized) are drawn this many times "
+                         "as often as same-label ones (1 = uniform epochs)")
     ap.add_argument("--extra-windows", default="continuation,synthetic",
                     help="MACVAE: training windows beside the real boundaries (comma list of continuation, "
                          "synthetic; '' for none)")
@@ -361,5 +394,7 @@ def main(argv=None) -> None:
         finally:
             distributed.teardown(rt)
         return
+    info.update(warmup_steps=args.warmup_steps, change_weight=args.change_weight)
     train(cfg, tr, va, body, run_dir, args.minutes, args.batch_size, args.lr, args.seed, args.resume,
-          val_every_s=args.val_every, extra_info=info, mean_init=not args.no_mean_init, max_steps=args.max_steps)
+          val_every_s=args.val_every, extra_info=info, mean_init=not args.no_mean_init, max_steps=args.max_steps,
+          warmup_steps=args.warmup_steps, change_weight=args.change_weight)

@@ -235,3 +235,33 @@ def test_seam_offset_anchor_is_orthonormalized_so_fed_back_6d_cannot_drift():
     a = MACVAE.anchor_frame(clean[:, None], lp)
     b = MACVAE.anchor_frame(drifted[:, None], lp)
     assert torch.allclose(a, clean, atol=1e-5) and torch.allclose(b, clean, atol=1e-5)
+
+
+def test_label_memory_makes_the_prior_decode_depend_on_the_label_with_fixed_z():
+    """With label_memory the action reaches the decoder outside z: same prev, same z, same CurrNet
+    output (tokens zeroed) -> a different label still changes the motion; without the flag it cannot."""
+    prev, lp, lt, lc, act, st, zp, zc = inputs()
+    for flag in (False, True):
+        m = tiny(label_memory=flag, seam_offset=True, post_residual=True).eval()
+        with torch.no_grad():
+            m.curr_mu.weight.zero_()
+            m.curr_lv.weight.fill_(-30.0)  # sigma ~ 0: z_c is the same for every label
+            a = m.generate(prev, lp, lt, lc, act, st, zp, zc)
+            b = m.generate(prev, lp, lt, lc, (act + 1) % 3, st, zp, zc)
+        diff = float((a - b).abs().max())
+        assert (diff > 1e-4) if flag else (diff < 1e-6), (flag, diff)
+
+
+def test_prev_memory_sees_the_last_frames_and_masks_frames_before_zero():
+    """prev_memory: a change in frame prev_len-1-j (j < k) changes the output; a change before the k
+    frames does not; with prev_len < k the missing tokens are masked (no NaN, finite output)."""
+    prev, lp, lt, lc, act, st, zp, zc = inputs()
+    m = tiny(prev_memory=6, prevnet_frames=1).eval()
+    base = m.generate(prev, lp, lt, lc, act, st, zp, zc)
+    inside, outside = prev.clone(), prev.clone()
+    inside[0, int(lp[0]) - 4] += 1.0   # inside the 6 memory frames, outside PrevNet's 1
+    outside[0, int(lp[0]) - 9] += 1.0  # before them
+    assert float((m.generate(inside, lp, lt, lc, act, st, zp, zc) - base)[0].abs().max()) > 1e-4
+    assert float((m.generate(outside, lp, lt, lc, act, st, zp, zc) - base)[0].abs().max()) < 1e-6
+    short = m.generate(prev, torch.tensor([2, 3, 1]), lt, lc, act, st, zp, zc)
+    assert torch.isfinite(short).all()

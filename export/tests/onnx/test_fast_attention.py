@@ -33,6 +33,8 @@ def _max_diff(model, fast, seeds=range(4), batches=(1, 4)) -> float:
     {}, {"shared_latent": True}, {"layered_pe": False}, {"prevnet_frames": "all"},
     {"n_heads": 2, "use_style": False}, {"post_kernel": 3, "conv_kernel": 3},
     {"seam_offset": True}, {"seam_offset": True, "post_residual": True},
+    {"seam_offset": True, "post_residual": True, "prev_memory": 10, "label_memory": True},
+    {"prev_memory": 4}, {"label_memory": True, "shared_latent": True},
 ])
 def test_macvae_torch_equal(variant):
     torch.manual_seed(0)
@@ -42,9 +44,11 @@ def test_macvae_torch_equal(variant):
     assert _max_diff(model, fast) < 1e-4
 
 
-def test_macvae_torch_equal_at_length_extremes():
+@pytest.mark.parametrize("variant", [{}, {"seam_offset": True, "post_residual": True, "prev_memory": 10,
+                                                  "label_memory": True}])
+def test_macvae_torch_equal_at_length_extremes(variant):
     torch.manual_seed(1)
-    model = _perturbed(MACVAE(MACVAEConfig(**COMMON)))
+    model = _perturbed(MACVAE(MACVAEConfig(**{**COMMON, **variant})))
     fast = FastMACVAE.of(model).eval()
     ex = ox.example_inputs(model, 5, seed=5)
     ex["prev_len"] = torch.tensor([1, 100, 4, 60, 2])
