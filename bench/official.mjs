@@ -149,6 +149,6 @@ if (process.argv[1] === fileURLToPath(import.meta.url)) {
   report.notes = [...(report.notes ?? []).filter((n) => !String(n).startsWith('official: ')), ...res.notes.map((n) => `official: ${n}`)];
   report.official = { ...(report.official ?? {}), ...Object.fromEntries(Object.entries(res.official).filter(([, v]) => v !== undefined)) };
   fs.writeFileSync(reportPath, JSON.stringify(report, null, 1) + '\n');
-  for (const r of res.rows) log(`${r.runtime.padEnd(28)} ${r.variant.padEnd(11)} ${String(r.step ?? '').padEnd(9)} t${r.threads} median ${r.median_ms.toFixed(1)} ms (min ${r.min_ms.toFixed(1)}, max ${r.max_ms.toFixed(1)}, ${r.reps} reps)`);
+  for (const r of res.rows) log(`${r.runtime.padEnd(28)} ${r.variant.padEnd(11)} ${String(r.step ?? '').padEnd(9)} t${r.threads} median ${r.median_ms.toFixed(1)} ms (min ${r.min_ms.toFixed(1)}, max ${r.max_ms.toFixed(1)}, ${r.reps} reps${r.cpu_median_ms != null ? `; thread CPU median ${r.cpu_median_ms.toFixed(1)} ms` : ''})`);
   log(`merged into ${path.relative(ROOT, reportPath)}`);
 }

@@ -5,7 +5,10 @@
 
 One recurrent step at batch 1 for each prev/trans/curr step: every round runs every file once, so a
 change in machine load hits all alike. Rows: {runtime "onnxruntime-python", model "official",
-variant, step, batch, threads, median_ms, min_ms, max_ms, reps}.
+variant, step, batch, threads, median_ms, min_ms, max_ms, reps, cpu_median_ms, cpu_min_ms}.
+cpu_*: the calling thread's CPU time per run (time.thread_time; with 1 intra-op thread onnxruntime
+computes on the caller's thread). On a loaded machine the wall figures grow with preemption, the CPU
+ones barely do, so they are the figures to compare across runs taken under different load.
 """
 
 from __future__ import annotations
@@ -70,13 +73,16 @@ def bench(files: dict[str, Path], steps: list[str], threads: int = 1, reps: int 
         for _ in range(warmup):
             s.run(None, f)
     times = [[] for _ in jobs]
+    cpu = [[] for _ in jobs]
     for _ in range(reps):
         for i, (_, s, f) in enumerate(jobs):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             s.run(None, f)
             times[i].append((time.perf_counter() - t0) * 1e3)
-    return [{**row, "median_ms": statistics.median(t), "min_ms": min(t), "max_ms": max(t), "reps": reps}
-            for (row, _, _), t in zip(jobs, times)]
+            cpu[i].append((time.thread_time() - c0) * 1e3)
+    return [{**row, "median_ms": statistics.median(t), "min_ms": min(t), "max_ms": max(t), "reps": reps,
+             "cpu_median_ms": statistics.median(c), "cpu_min_ms": min(c)}
+            for (row, _, _), t, c in zip(jobs, times, cpu)]
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -97,6 +103,7 @@ def main(argv: list[str] | None = None) -> None:
     rows = bench(files, args.steps.split(","), args.threads, args.reps, args.warmup)
     for r in rows:
         print(f"{r['variant']:8s} {r['step']:9s} t{r['threads']} median {r['median_ms']:8.2f} ms "
-              f"(min {r['min_ms']:.2f}, max {r['max_ms']:.2f}, {r['reps']} reps)")
+              f"(min {r['min_ms']:.2f}, max {r['max_ms']:.2f}, {r['reps']} reps; thread CPU median "
+              f"{r['cpu_median_ms']:.2f} ms)")
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1))
