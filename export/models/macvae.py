@@ -13,7 +13,11 @@ Output time f (the model's output, f = t - l_p): [T (l_t) | S_c (l_c) | zeros].
 - Decoder: memory = z_p for f < l_t, z_c for l_t <= f < l_t+l_c (key padding beyond); queries = the
   layered sinusoidal encoding; causal Transformer decoder; causal temporal conv to 315. With
   seam_offset the conv's output is a residual added to the last S_p frame (the canonical anchor), so a
-  zero residual continues exactly where S_p ends.
+  zero residual continues exactly where S_p ends. Extra memory every query sees (issue #15):
+  prev_memory = k tokens of the last k S_p frames (residuals on the anchor with seam_offset, through a
+  linear map, plus a learned position), so the decoder reads the previous motion's velocity and phase
+  itself rather than only through PrevNet's latent; label_memory = one embedding of the action label,
+  a noise-free label input (the prior decode otherwise sees the label only through CurrNet's sample).
 - Postprocessor: one conv (kernel 5 frames x 315) over [S_p, T~, S_c~, last frame repeated] in
   window time; the S_p part is dropped from the output. With post_residual (needs seam_offset) it is
   one 5-tap filter per channel over the residuals [S_p - anchor, T~ - anchor, ...], and the anchor is

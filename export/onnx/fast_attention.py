@@ -14,7 +14,9 @@ prev_len >= 1, prev_len + trans_len + curr_len <= W; lengths >= 1 for ACTOR):
        s_{h,m}(x) = (W_q x + b_q)_h . k_{h,m} / sqrt(d_h) = x . (W_{q,h}^T k_{h,m}) / sqrt(d_h) + ...
        W_o y = sum_{h,m} a_{h,m} (W_{o,h} v_{h,m})
    so the layer costs two (L x D) @ (D x 2H) products instead of four (L x D) @ (D x D) ones plus
-   L x W attention. ACTOR's memory is ONE token: its cross-attention output is W_o v + b_o for every
+   L x W attention. The extra memory of prev_memory / label_memory (k S_p frame tokens, one label
+   token) joins the distinct vectors with log count 0 (NEG where a frame before 0 is absent):
+   M = 2 + k (+ 1) columns per head instead of 2. ACTOR's memory is ONE token: its cross-attention output is W_o v + b_o for every
    frame, computed once per sequence.
 2. Only the generated frames. Output frames f >= n (n = trans_len + curr_len, or ACTOR's length)
    are zero, and no frame f < n depends on a later query: MACVAE's self-attention is causal with
