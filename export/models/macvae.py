@@ -62,6 +62,7 @@ class MACVAEConfig(ModelConfig):
     accel_matched: bool = False  # training: acceleration L1 against the real one in m/s^2 (not the official m/frame^2 smoothness)
     kl_ramp: bool = False        # training: KL weight ramps from WEIGHTS.kl to WEIGHTS.kl_final (losses.kl_weight)
     prev_memory: int = 0         # decoder cross-attention also sees the last k S_p frames (residuals on the anchor)
+    prev_memory_gain: float = 1.0  # the residuals are scaled by this before their linear map (train: 25)
     label_memory: bool = False   # decoder cross-attention also sees a token of the action label (noise-free)
     kind: str = field(default="macvae", init=False)
 
@@ -198,7 +199,7 @@ class MACVAE(nn.Module):
             idx = prev_len[:, None] - k + torch.arange(k, device=prev.device)[None, :]  # (B, k)
             frames = torch.gather(prev, 1, idx.clamp(min=0, max=w - 1)[..., None].expand(b, k, fd))  # (B, k, 315)
             if anchor is not None:
-                frames = frames - anchor  # anchor (B, 1, 315)
+                frames = (frames - anchor) * c.prev_memory_gain  # anchor (B, 1, 315)
             toks.append(self.mem_prev(frames) + self.mem_prev_pos)  # (B, k, D)
             valid.append(idx >= 0)
         if c.label_memory:

@@ -286,7 +286,8 @@ def make_config(args, labels: list[str], styles: list[str]):
                         prevnet_frames=pf if pf == "all" else int(pf), seam_offset=args.seam_offset,
                         post_residual=args.post_residual and args.seam_offset, prior_loss=args.prior_loss, foot_contact=args.foot_contact,
                         accel_matched=args.accel_matched, kl_ramp=args.kl_ramp,
-                        prev_memory=args.prev_memory, label_memory=args.label_memory)
+                        prev_memory=args.prev_memory, prev_memory_gain=args.prev_memory_gain,
+                        label_memory=args.label_memory)
 
 
 def main(argv=None) -> None:
@@ -318,6 +319,9 @@ def main(argv=None) -> None:
     ap.add_argument("--kl-ramp", action=flag, default=True, help="MACVAE: KL weight ramps to WEIGHTS.kl_final")
     ap.add_argument("--prev-memory", type=int, default=0,
                     help="MACVAE: the decoder's cross-attention also sees the last k S_p frames (0 = off)")
+    ap.add_argument("--prev-memory-gain", type=float, default=25.0,
+                    help="MACVAE: scale of the S_p residual tokens (gain 1 left them varying 0.016 across windows "
+                         "against a token norm of 1.8: the decoder could not tell windows apart, issue #15)")
     ap.add_argument("--label-memory", action=flag, default=False,
                     help="MACVAE: the decoder's cross-attention also sees a token of the action label")
     ap.add_argument("--warmup-steps", type=int, default=0,
