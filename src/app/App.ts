@@ -286,7 +286,12 @@ export class App {
     });
     this.view = new TimelineView(els.timeline, m, {
       edit: (e) => this.edit(e),
-      select: (id) => { this.selection = id; this.sheetOpen = id !== null; this.render(); },
+      select: (id, openSheet = true) => {
+        if (id === this.selection && (!openSheet || this.sheetOpen)) return;
+        this.selection = id;
+        this.sheetOpen = id !== null && (openSheet || this.sheetOpen);
+        this.render();
+      },
       insert: (label, index) => this.insert(label, index),
     });
     if (this.opts.embed) this.view.root.classList.add('readonly');

@@ -18,7 +18,11 @@ import { framesNote, seconds } from './time';
 
 export interface TimelineViewEvents {
   edit(e: Edit): void;
-  select(id: string | null): void;
+  /**
+   * Select chip `id` (null: none). `openSheet` false: select only, without opening the bottom
+   * sheet (a finger's press; the sheet opens on its click, see chip()).
+   */
+  select(id: string | null, openSheet?: boolean): void;
   /** Insert a new chip of `label` at `index` (from a palette drag). */
   insert(label: string, index: number): void;
 }
@@ -221,10 +225,14 @@ export class TimelineView {
     });
     chip.addEventListener('pointerdown', (ev) => {
       if (ev.button !== 0) return;
-      this.events.select(id);
+      // A finger selects on press but opens the bottom sheet on its click: opened at the press, the
+      // sheet would lie under the finger when the tap's mouse events and click come, and the click
+      // would land on whatever sheet button is there (it moved the chip with "Later").
+      this.events.select(id, ev.pointerType === 'mouse');
       chip.setPointerCapture?.(ev.pointerId);
       this.drag = { kind: 'move', id, pointerId: ev.pointerId, x0: ev.clientX, started: false, index: null };
     });
+    chip.addEventListener('click', () => this.events.select(id, true));
     chip.addEventListener('keydown', (ev) => this.onKey(id, ev));
     chip.addEventListener('focus', () => {
       this.lastFocused = id;

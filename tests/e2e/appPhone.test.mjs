@@ -36,10 +36,7 @@ describe('phone layout (touch)', { timeout: 600_000 }, () => {
   before(async () => { app = await startApp({ viewport: { width: W, height: H }, touch: true }); });
   after(async () => { await app?.close(); });
 
-  // TODO (known regression after merging #17/#18/#19, 2026-12-17): on merged main the bottom sheet's
-  // -/+ length taps leave the duration unchanged (80 !== 90), while the same test passed on the #19
-  // branch. Marked todo so it keeps running and reporting; the issue #19 note has the details.
-  it('every desktop action by touch; the view is half the screen; 44 px targets', { todo: 'sheet -/+ taps do not change the length on merged main' }, async (t) => {
+  it('every desktop action by touch; the view is half the screen; 44 px targets', async (t) => {
     const { page, errors } = await openFresh(app);
     assert.equal(await page.evaluate(() => matchMedia('(pointer: coarse)').matches), true, 'touch emulation is on');
 
@@ -63,17 +60,26 @@ describe('phone layout (touch)', { timeout: 600_000 }, () => {
     const p0 = [a.x + a.width / 2, a.y + a.height / 2];
     const p1 = [tr.x + tr.width - 20, tr.y + tr.height - 20]; // past the two chips (they fit the width)
     // Down first (a sideways start is a swipe that scrolls the palette row), then across.
+    // At a finger's pace (20 ms a step), and across only once the page has taken the drag (its
+    // ghost chip shows): under load the browser coalesced the moves into one diagonal scroll start,
+    // which touch-action pan-x lets scroll the palette row, cancelling the drag (3 runs of 4 at load 25).
+    const step = () => page.waitForTimeout(20);
     await touch('touchStart', ...p0);
-    for (let k = 1; k <= 5; k++) await touch('touchMove', p0[0], p0[1] + (p1[1] - p0[1]) * k / 5);
-    for (let k = 1; k <= 5; k++) await touch('touchMove', p0[0] + (p1[0] - p0[0]) * k / 5, p1[1]);
+    for (let k = 1; k <= 5; k++) { await step(); await touch('touchMove', p0[0], p0[1] + (p1[1] - p0[1]) * k / 5); }
+    await page.locator('.drag-ghost').waitFor({ timeout: 15_000 });
+    for (let k = 1; k <= 5; k++) { await step(); await touch('touchMove', p0[0] + (p1[0] - p0[0]) * k / 5, p1[1]); }
+    await step();
     await touch('touchEnd', 0, 0);
-    await page.waitForFunction(() => window.__multiact.timeline().segments.length === 3, null, { timeout: 5_000 });
+    await page.waitForFunction(() => window.__multiact.timeline().segments.length === 3, null, { timeout: 15_000 });
     assert.deepEqual((await seg(page)).map((s) => s.label), [labels[0], labels[3], labels[1]]);
     await waitGenerated(page, 3);
     assert.equal(await page.locator('#inspector').isVisible(), false, 'adding a chip does not open the sheet');
 
     // Select: a tap on a timeline chip opens the bottom sheet over the lower half, the view stays.
     await page.locator('.seg-chip').nth(1).tap();
+    // the tap's click must not land on the sheet that it opens (it hit "Later" and moved the chip)
+    assert.deepEqual((await seg(page)).map((s) => s.label), [labels[0], labels[3], labels[1]], 'the tap that opens the sheet edits nothing');
+    assert.equal(await page.locator('.insp-title').innerText(), `2. ${labels[3]}`, 'the sheet shows the tapped chip');
     const sheet = await page.locator('#inspector').boundingBox();
     t.diagnostic(`sheet ${sheet.width}x${sheet.height} at y ${sheet.y}`);
     assert.ok(sheet.width >= W - 1 && sheet.y + sheet.height >= H - 1, 'the inspector is a bottom sheet');
@@ -174,8 +180,12 @@ describe('phone layout (touch)', { timeout: 600_000 }, () => {
     await page.locator('.tb-embed').tap();
     await page.waitForFunction(() => /Embed code/.test(window.__multiact.genStatus().text), null, { timeout: 5_000 });
     await page.locator('#menu-toggle').tap();
-    const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 60_000 }), page.locator('.tb-npz').tap()]);
+    await page.locator('.tb-export').tap(); // the export dialog: NPZ, then Download
+    await page.locator('.export-dialog[open]').waitFor({ timeout: 10_000 });
+    await page.locator('.export-dialog input[name="format"][value="npz"]').tap();
+    const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 60_000 }), page.locator('.export-go').tap()]);
     assert.match(dl.suggestedFilename(), /\.npz$/);
+    await page.locator('.export-dialog[open]').waitFor({ state: 'detached', timeout: 10_000 }).catch(() => {});
     for (const [sel, what] of [['.file-picker .button', 'motion'], ['.smplh-load', 'SMPL-H'], ['.model-local', 'model']]) {
       await page.locator('#menu-toggle').tap();
       const [chooser] = await Promise.all([page.waitForEvent('filechooser', { timeout: 5_000 }), page.locator(sel).tap()]);
