@@ -114,7 +114,8 @@ export async function launchBrowser(viewport = { width: 1000, height: 720 }, { s
  * loads as its own chunk, so after the load event), then for its `what` promise (ready, appReady).
  */
 export async function hookReady(page, what = 'ready') {
-  await page.waitForFunction(() => window.__multiact !== undefined, null, { timeout: 60_000 });
+  // 180 s: on the shared 2-core machine (load 15 to 30) a page load took up to 160 s (measured)
+  await page.waitForFunction(() => window.__multiact !== undefined, null, { timeout: 180_000 });
   await page.evaluate((k) => window.__multiact[k], what);
 }
 
