@@ -52,7 +52,9 @@ export async function makeLink(browserCtxFactory, url, n) {
   const ctx = await browserCtxFactory();
   const page = await ctx.newPage();
   try {
-    await page.goto(url);
+    const fresh = new URL(url);
+    fresh.searchParams.set('demo', '0'); // an empty timeline, not the first visit's demo
+    await page.goto(fresh.href);
     await appReady(page, 60e3);
     const gen = await page.evaluate(() => window.__multiact.genStatus());
     if (gen.kind === 'error') return { reason: `the app reports an error: ${gen.text}` };

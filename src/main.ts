@@ -1,7 +1,8 @@
 /**
  * The page: the 3D viewer (body, playback, npz drop/open) with the timeline app mounted around it.
  * `?embed=1` is the iframe widget (minimal chrome, autoplay, loop); `?backend=wasm|webgpu` picks the
- * model backend (default: the fastest available). Loading (fetch) is kept apart from parsing (core).
+ * model backend (default: the fastest available); `?demo=0` opens a first visit empty, without the
+ * demo timeline. Loading (fetch) is kept apart from parsing (core).
  */
 import './style.css';
 import './app/app.css';
@@ -35,6 +36,8 @@ const BUNDLE = 'models/';
 const BODY_URL = `${BUNDLE}body.bin`;
 const params = new URLSearchParams(location.search);
 const embed = params.get('embed') === '1';
+/** A first visit opens a demo timeline (app/demo), unless `?demo=0`. */
+const demo = params.get('demo') !== '0';
 const backendParam = params.get('backend');
 const prefer: BackendPreference = backendParam === 'wasm' || backendParam === 'webgpu' ? backendParam : 'auto';
 if (embed) document.body.classList.add('embed');
@@ -138,7 +141,7 @@ const els = {
   stage, palette: byId('palette'), timeline: byId('timeline'), inspector: byId('inspector'),
   toolbar: byId('toolbar'), status: byId('gen-status'), now: byId('now'),
 };
-let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, status, source: choice.then((c) => c.source), worker: earlyWorker });
+let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, status, source: choice.then((c) => c.source), worker: earlyWorker, demo });
 
 // The model and body bar (not in the embed widget): model picker, "Load SMPL-H".
 const bar = document.createElement('div');
@@ -185,7 +188,7 @@ function afterStart(): void {
 function openLocal(pick: LocalPick): void {
   const keep = app.timeline;
   app.dispose();
-  app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: Promise.resolve(null), els, status, source: Promise.resolve(pick.source), initialTimeline: keep.segments.length ? keep : undefined });
+  app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: Promise.resolve(null), els, status, source: Promise.resolve(pick.source), initialTimeline: keep.segments.length ? keep : undefined, demo });
   app.body = smplh?.current ?? viewer.body;
   appReady = app.start().then(afterStart);
 }

@@ -19,6 +19,7 @@ import { sha256Hex } from '../worker/ortRunner';
 import type { BackendPreference, ModelFile } from '../worker/protocol';
 import type { Viewer } from '../viewer/Viewer';
 import { Autosave } from './autosave';
+import { demoTimeline, modelNote } from './demo';
 import { CleanupControls } from './CleanupControls';
 import { EmbedApi, embedCode } from './embed';
 import { Inspector } from './Inspector';
@@ -59,6 +60,8 @@ export interface AppOptions {
   worker?: Worker;
   /** The page's status area (shared with the viewer's messages; kept across re-mounts). */
   status?: StatusLine;
+  /** A first visit (no link, no autosave) opens the demo timeline (app/demo); false: empty (`?demo=0`). */
+  demo?: boolean;
 }
 
 interface Alternatives {
@@ -267,6 +270,8 @@ export class App {
     if (this.opts.embed) return [];
     const saved = this.autosave.load(m);
     if (saved) { this.timeline = saved.timeline; return [...problems, ...saved.problems]; }
+    const demo = this.opts.demo === false ? null : demoTimeline(m);
+    if (demo) this.timeline = demo;
     return problems;
   }
 
@@ -295,6 +300,13 @@ export class App {
       insert: (label, index) => this.insert(label, index),
     });
     if (this.opts.embed) this.view.root.classList.add('readonly');
+    const note = this.opts.embed ? '' : modelNote(m);
+    if (note) {
+      const p = this.win.document.createElement('p');
+      p.className = 'model-note';
+      p.textContent = note;
+      els.timeline.append(p);
+    }
     this.inspector = new Inspector(els.inspector, m, {
       edit: (e) => this.edit(e),
       resample: (id) => this.edit({ kind: 'update', id, patch: { seed: randomSeed() } }),
@@ -531,6 +543,7 @@ export class App {
 
   shareUrl(): string {
     const u = new URL(this.win.location.href);
+    if (u.searchParams.has('demo')) u.searchParams.delete('demo'); // (a link never opens the demo)
     u.hash = encodeShareLink(this.timeline, this.finish);
     return u.toString();
   }

@@ -132,6 +132,8 @@ export class StatusLine {
       }
     }
     this.mainEl.replaceChildren(...parts);
+    // an info message is one line, cut to fit (app.css): the whole of it in the tooltip
+    this.mainEl.title = m && m.kind === 'info' && m.details.length ? [m.text, ...m.details].join(' ') : '';
     this.root.dataset.kind = this.kind;
     this.root.classList.toggle('error', this.kind === 'error');
   }

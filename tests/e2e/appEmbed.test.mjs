@@ -57,7 +57,7 @@ describe('embed', { timeout: 400_000 }, () => {
     await new Promise((r) => server.listen(0, '127.0.0.1', r));
     t.after(() => server.close());
     const HOST = `http://127.0.0.1:${server.address().port}`;
-    const host = await app.open('', { waitReady: false }).then((r) => r.page);
+    const host = await app.open('?demo=0', { waitReady: false }).then((r) => r.page);
     await host.goto(`${HOST}/course.html`, { waitUntil: "domcontentloaded" });
     await host.waitForFunction(() => window.events.some((e) => e.from === 'a' && e.data.type === 'multiact:ready'), null, { timeout: 60_000 });
     await host.waitForFunction(() => window.events.some((e) => e.from === 'a' && e.data.type === 'multiact:stepDone' && e.data.index === e.data.total - 1), null, { timeout: 120_000 });

@@ -43,9 +43,19 @@ export async function appReady(page, timeout = 30_000) {
   await page.waitForFunction(() => document.querySelectorAll('.palette-chip').length > 0 || window.__multiact.genStatus().kind === 'error', null, { timeout });
 }
 
-/** Opens the page with an empty autosave (pages of one test browser share localStorage). */
+/**
+ * `?demo=0` added to a query ('', '?a=1', '#v1...', '?a=1#v1...'): a first visit without the demo
+ * timeline (app/demo), so that a test starts from an empty timeline.
+ */
+export function noDemo(query = '') {
+  const i = query.indexOf('#');
+  const [search, hash] = i < 0 ? [query, ''] : [query.slice(0, i), query.slice(i)];
+  return `${search ? `${search}&` : '?'}demo=0${hash}`;
+}
+
+/** Opens the page with an empty autosave (pages of one test browser share localStorage) and no demo timeline. */
 export async function openFresh(app, query = '') {
-  const { page, errors } = await app.open(query);
+  const { page, errors } = await app.open(noDemo(query));
   await page.evaluate(() => localStorage.clear());
   await page.reload({ waitUntil: 'load' });
   errors.length = 0; // the reload aborts the first load's requests (worker script): not errors

@@ -30,7 +30,7 @@ describe('viewer page', { timeout: 240_000 }, () => {
   after(async () => { await app?.close(); });
 
   it('draws the body in its rest pose with no console errors', async (t) => {
-    const { page, errors } = await app.open();
+    const { page, errors } = await app.open('?demo=0'); // (the body in its rest pose: no demo timeline)
     await frames(page, 3);
     const box = await page.evaluate(() => window.__multiact.bodyScreenBox());
     assert.ok(box && box.width > 20 && box.height > 60, `body screen box too small: ${JSON.stringify(box)}`);
@@ -53,7 +53,7 @@ describe('viewer page', { timeout: 240_000 }, () => {
   });
 
   it('plays a dropped AMASS npz; garbage shows an error and the motion keeps playing', async (t) => {
-    const { page, errors } = await app.open();
+    const { page, errors } = await app.open('?demo=0'); // (the body in its rest pose: no demo timeline)
     assert.equal(await page.evaluate(() => window.__multiact.numFrames()), 0);
     await dropFile(page, '#stage', fs.readFileSync(FIXTURE), 'walk.npz');
     await page.waitForFunction(() => window.__multiact.numFrames() > 0, null, { timeout: 10_000 });
@@ -90,7 +90,7 @@ describe('viewer page', { timeout: 240_000 }, () => {
   });
 
   it('keyboard, scrub bar and appendFrames drive playback without restarting it', async (t) => {
-    const { page, errors } = await app.open();
+    const { page, errors } = await app.open('?demo=0'); // (the body in its rest pose: no demo timeline)
     await dropFile(page, '#stage', fs.readFileSync(FIXTURE), 'walk.npz');
     await page.waitForFunction(() => window.__multiact.numFrames() > 0, null, { timeout: 10_000 });
     await page.locator('canvas.viewer-canvas').focus();
