@@ -28,6 +28,7 @@ import { Palette } from './Palette';
 import { ScrubBar } from './ScrubBar';
 import { StatusLine } from './StatusLine';
 import { TimelineView } from './TimelineView';
+import { TimelineViewport } from './TimelineViewport';
 import { Toolbar } from './Toolbar';
 import { ExportDialog } from './ExportDialog';
 import { type ExportOptions, exportFileName, prepareExport } from '../core/motionExport';
@@ -99,6 +100,10 @@ export class App {
   readonly status: StatusLine;
   private spans: Span[] = [];
   private view: TimelineView | null = null;
+  /** The strip's scale, zoom and playhead following. */
+  private viewport: TimelineViewport | null = null;
+  /** Pixels per frame the chips' labels need (TimelineView.labelScale, from the last layout). */
+  private labelPx = 0;
   private scrub: ScrubBar | null = null;
   private inspector: Inspector | null = null;
   private toolbar: Toolbar | null = null;
@@ -175,6 +180,8 @@ export class App {
     this.client = null;
     this.cleanup?.dispose();
     this.cleanup = null;
+    this.viewport?.dispose();
+    this.viewport = null;
     this.loop = null;
     this.manifest = null;
     for (const e of [this.els.palette, this.els.timeline, this.els.inspector, this.els.toolbar]) e.replaceChildren();
@@ -289,6 +296,7 @@ export class App {
         if (on) { this.scrubResume = this.viewer.playing; this.viewer.pause(); } else if (this.scrubResume) this.viewer.play();
       },
     });
+    this.viewport = new TimelineViewport(els.timeline, { zoomed: () => this.render() });
     this.view = new TimelineView(els.timeline, m, {
       edit: (e) => this.edit(e),
       select: (id, openSheet = true) => {
@@ -634,6 +642,7 @@ export class App {
   private onFrame(frame: number): void {
     // Runs on every played frame: allocation-free unless the segment under the playhead changes.
     this.scrub?.setFrame(frame);
+    if (this.viewer.playing) this.viewport?.follow(frame);
     const i = spanIndexAt(this.spans, frame);
     const key = i < 0 ? -1 : i * 2 + (frame < this.spans[i].actionStart ? 1 : 0);
     if (key !== this.nowKey) {
@@ -713,9 +722,19 @@ export class App {
     this.spans = spans(this.timeline, m);
     this.nowKey = -1;
     const total = totalFrames(this.spans);
-    const width = this.els.timeline.clientWidth || 800;
-    const pxPerFrame = Math.max(1.5, Math.min(6, (width - 40) / Math.max(total, 240)));
+    const vp = this.viewport!;
+    let pxPerFrame = vp.scale(total, this.labelPx);
     this.view.render({ timeline: this.timeline, spans: this.spans, states: this.states, selection: this.selection, pxPerFrame });
+    // widen the strip so that the chips' labels fit (measured once they are laid out)
+    const need = this.view.labelScale();
+    if (Math.abs(need - this.labelPx) > 0.01) {
+      this.labelPx = need;
+      const px = vp.scale(total, need);
+      if (px !== pxPerFrame) {
+        pxPerFrame = px;
+        this.view.render({ timeline: this.timeline, spans: this.spans, states: this.states, selection: this.selection, pxPerFrame });
+      }
+    }
     this.scrub?.layout(total, this.viewer.numFrames, pxPerFrame);
     const i = this.timeline.segments.findIndex((s) => s.id === this.selection);
     const seg = i >= 0 ? this.timeline.segments[i] : null;

@@ -11,7 +11,7 @@
  */
 import { PAIR_SOURCE_TEXT, pairSource, type Manifest } from '../core/manifest';
 import type { SegmentState } from '../core/multiact';
-import { maxDuration, MIN_DURATION, transitionOf, type Edit, type Timeline } from '../core/timeline';
+import { defaultStyle, maxDuration, MIN_DURATION, transitionOf, type Edit, type Timeline } from '../core/timeline';
 import { labelColor } from './colors';
 import type { Span } from './layout';
 import { framesNote, seconds } from './time';
@@ -135,12 +135,13 @@ export class TimelineView {
       c.chip.style.setProperty('--chip-color', labelColor(this.m, seg.label));
       c.name.textContent = seg.label;
       const st = states.get(seg.id) ?? 'pending';
-      c.info.textContent = `${seconds(dur)}${seg.style && this.m.styles.length > 1 ? ` \u00b7 ${seg.style}` : ''}`;
+      // (the default style goes unsaid: it is on every chip, and the room is the label's)
+      c.info.textContent = `${seconds(dur)}${seg.style && this.m.styles.length > 1 && seg.style !== defaultStyle(this.m) ? ` \u00b7 ${seg.style}` : ''}`;
       c.wrap.dataset.state = st;
       c.chip.setAttribute('aria-selected', String(selection === seg.id));
       // (the accessible name is the visible text and then this, as WCAG 2.5.3 asks)
       c.sr.textContent = `, step ${i + 1} of ${timeline.segments.length}, ${STATE_TEXT[st]}`;
-      c.chip.title = `${seg.label}: ${framesNote(dur)}`;
+      c.chip.title = `${seg.label}: ${framesNote(dur)}, ${seg.style || defaultStyle(this.m)}`;
       c.chip.tabIndex = seg.id === stop ? 0 : -1;
       const prev = i > 0 ? timeline.segments[i - 1].label : null;
       const source = prev === null ? 'unknown' : pairSource(this.m, prev, seg.label);
@@ -178,6 +179,26 @@ export class TimelineView {
     }
     if (focusedId !== null && this.doc.activeElement !== this.chips.get(focusedId)?.chip) this.focusChip(focusedId, false);
   }
+
+  /**
+   * Pixels per frame at which every chip's name and info line fit (measured from the last render;
+   * 0 without chips). The text does not wrap, so its width does not depend on the scale.
+   */
+  labelScale(): number {
+    let need = 0;
+    for (const seg of this.model?.timeline.segments ?? []) {
+      const c = this.chips.get(seg.id);
+      if (!c) continue;
+      if (this.chipPad < 0) {
+        const st = this.doc.defaultView!.getComputedStyle(c.chip);
+        this.chipPad = (parseFloat(st.paddingLeft) || 0) + (parseFloat(st.paddingRight) || 0) + 2;
+      }
+      need = Math.max(need, (Math.max(c.name.scrollWidth, c.info.scrollWidth) + this.chipPad) / seg.duration);
+    }
+    return need;
+  }
+  /** A chip's horizontal padding and border (px), read once. */
+  private chipPad = -1;
 
   /** Focuses chip `id`; focusing selects it unless `select` is false (closing the inspector). */
   focusChip(id: string, select = true): void {
