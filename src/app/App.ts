@@ -19,6 +19,7 @@ import { sha256Hex } from '../worker/ortRunner';
 import type { BackendPreference, ModelFile } from '../worker/protocol';
 import type { Viewer } from '../viewer/Viewer';
 import { Autosave } from './autosave';
+import { demoTimeline, modelNote } from './demo';
 import { CleanupControls } from './CleanupControls';
 import { EmbedApi, embedCode } from './embed';
 import { Inspector } from './Inspector';
@@ -27,6 +28,7 @@ import { Palette } from './Palette';
 import { ScrubBar } from './ScrubBar';
 import { StatusLine } from './StatusLine';
 import { TimelineView } from './TimelineView';
+import { TimelineViewport } from './TimelineViewport';
 import { Toolbar } from './Toolbar';
 import { ExportDialog } from './ExportDialog';
 import { type ExportOptions, exportFileName, prepareExport } from '../core/motionExport';
@@ -59,6 +61,8 @@ export interface AppOptions {
   worker?: Worker;
   /** The page's status area (shared with the viewer's messages; kept across re-mounts). */
   status?: StatusLine;
+  /** A first visit (no link, no autosave) opens the demo timeline (app/demo); false: empty (`?demo=0`). */
+  demo?: boolean;
 }
 
 interface Alternatives {
@@ -96,6 +100,10 @@ export class App {
   readonly status: StatusLine;
   private spans: Span[] = [];
   private view: TimelineView | null = null;
+  /** The strip's scale, zoom and playhead following. */
+  private viewport: TimelineViewport | null = null;
+  /** Pixels per frame the chips' labels need (TimelineView.labelScale, from the last layout). */
+  private labelPx = 0;
   private scrub: ScrubBar | null = null;
   private inspector: Inspector | null = null;
   private toolbar: Toolbar | null = null;
@@ -172,6 +180,8 @@ export class App {
     this.client = null;
     this.cleanup?.dispose();
     this.cleanup = null;
+    this.viewport?.dispose();
+    this.viewport = null;
     this.loop = null;
     this.manifest = null;
     for (const e of [this.els.palette, this.els.timeline, this.els.inspector, this.els.toolbar]) e.replaceChildren();
@@ -267,6 +277,8 @@ export class App {
     if (this.opts.embed) return [];
     const saved = this.autosave.load(m);
     if (saved) { this.timeline = saved.timeline; return [...problems, ...saved.problems]; }
+    const demo = this.opts.demo === false ? null : demoTimeline(m);
+    if (demo) this.timeline = demo;
     return problems;
   }
 
@@ -284,12 +296,25 @@ export class App {
         if (on) { this.scrubResume = this.viewer.playing; this.viewer.pause(); } else if (this.scrubResume) this.viewer.play();
       },
     });
+    this.viewport = new TimelineViewport(els.timeline, { zoomed: () => this.render() });
     this.view = new TimelineView(els.timeline, m, {
       edit: (e) => this.edit(e),
-      select: (id) => { this.selection = id; this.sheetOpen = id !== null; this.render(); },
+      select: (id, openSheet = true) => {
+        if (id === this.selection && (!openSheet || this.sheetOpen)) return;
+        this.selection = id;
+        this.sheetOpen = id !== null && (openSheet || this.sheetOpen);
+        this.render();
+      },
       insert: (label, index) => this.insert(label, index),
     });
     if (this.opts.embed) this.view.root.classList.add('readonly');
+    const note = this.opts.embed ? '' : modelNote(m);
+    if (note) {
+      const p = this.win.document.createElement('p');
+      p.className = 'model-note';
+      p.textContent = note;
+      els.timeline.append(p);
+    }
     this.inspector = new Inspector(els.inspector, m, {
       edit: (e) => this.edit(e),
       resample: (id) => this.edit({ kind: 'update', id, patch: { seed: randomSeed() } }),
@@ -526,6 +551,7 @@ export class App {
 
   shareUrl(): string {
     const u = new URL(this.win.location.href);
+    if (u.searchParams.has('demo')) u.searchParams.delete('demo'); // (a link never opens the demo)
     u.hash = encodeShareLink(this.timeline, this.finish);
     return u.toString();
   }
@@ -616,6 +642,7 @@ export class App {
   private onFrame(frame: number): void {
     // Runs on every played frame: allocation-free unless the segment under the playhead changes.
     this.scrub?.setFrame(frame);
+    if (this.viewer.playing) this.viewport?.follow(frame);
     const i = spanIndexAt(this.spans, frame);
     const key = i < 0 ? -1 : i * 2 + (frame < this.spans[i].actionStart ? 1 : 0);
     if (key !== this.nowKey) {
@@ -695,9 +722,19 @@ export class App {
     this.spans = spans(this.timeline, m);
     this.nowKey = -1;
     const total = totalFrames(this.spans);
-    const width = this.els.timeline.clientWidth || 800;
-    const pxPerFrame = Math.max(1.5, Math.min(6, (width - 40) / Math.max(total, 240)));
+    const vp = this.viewport!;
+    let pxPerFrame = vp.scale(total, this.labelPx);
     this.view.render({ timeline: this.timeline, spans: this.spans, states: this.states, selection: this.selection, pxPerFrame });
+    // widen the strip so that the chips' labels fit (measured once they are laid out)
+    const need = this.view.labelScale();
+    if (Math.abs(need - this.labelPx) > 0.01) {
+      this.labelPx = need;
+      const px = vp.scale(total, need);
+      if (px !== pxPerFrame) {
+        pxPerFrame = px;
+        this.view.render({ timeline: this.timeline, spans: this.spans, states: this.states, selection: this.selection, pxPerFrame });
+      }
+    }
     this.scrub?.layout(total, this.viewer.numFrames, pxPerFrame);
     const i = this.timeline.segments.findIndex((s) => s.id === this.selection);
     const seg = i >= 0 ? this.timeline.segments[i] : null;

@@ -11,14 +11,18 @@
  */
 import { PAIR_SOURCE_TEXT, pairSource, type Manifest } from '../core/manifest';
 import type { SegmentState } from '../core/multiact';
-import { maxDuration, MIN_DURATION, transitionOf, type Edit, type Timeline } from '../core/timeline';
+import { defaultStyle, maxDuration, MIN_DURATION, transitionOf, type Edit, type Timeline } from '../core/timeline';
 import { labelColor } from './colors';
 import type { Span } from './layout';
 import { framesNote, seconds } from './time';
 
 export interface TimelineViewEvents {
   edit(e: Edit): void;
-  select(id: string | null): void;
+  /**
+   * Select chip `id` (null: none). `openSheet` false: select only, without opening the bottom
+   * sheet (a finger's press; the sheet opens on its click, see chip()).
+   */
+  select(id: string | null, openSheet?: boolean): void;
   /** Insert a new chip of `label` at `index` (from a palette drag). */
   insert(label: string, index: number): void;
 }
@@ -131,12 +135,13 @@ export class TimelineView {
       c.chip.style.setProperty('--chip-color', labelColor(this.m, seg.label));
       c.name.textContent = seg.label;
       const st = states.get(seg.id) ?? 'pending';
-      c.info.textContent = `${seconds(dur)}${seg.style && this.m.styles.length > 1 ? ` \u00b7 ${seg.style}` : ''}`;
+      // (the default style goes unsaid: it is on every chip, and the room is the label's)
+      c.info.textContent = `${seconds(dur)}${seg.style && this.m.styles.length > 1 && seg.style !== defaultStyle(this.m) ? ` \u00b7 ${seg.style}` : ''}`;
       c.wrap.dataset.state = st;
       c.chip.setAttribute('aria-selected', String(selection === seg.id));
       // (the accessible name is the visible text and then this, as WCAG 2.5.3 asks)
       c.sr.textContent = `, step ${i + 1} of ${timeline.segments.length}, ${STATE_TEXT[st]}`;
-      c.chip.title = `${seg.label}: ${framesNote(dur)}`;
+      c.chip.title = `${seg.label}: ${framesNote(dur)}, ${seg.style || defaultStyle(this.m)}`;
       c.chip.tabIndex = seg.id === stop ? 0 : -1;
       const prev = i > 0 ? timeline.segments[i - 1].label : null;
       const source = prev === null ? 'unknown' : pairSource(this.m, prev, seg.label);
@@ -174,6 +179,26 @@ export class TimelineView {
     }
     if (focusedId !== null && this.doc.activeElement !== this.chips.get(focusedId)?.chip) this.focusChip(focusedId, false);
   }
+
+  /**
+   * Pixels per frame at which every chip's name and info line fit (measured from the last render;
+   * 0 without chips). The text does not wrap, so its width does not depend on the scale.
+   */
+  labelScale(): number {
+    let need = 0;
+    for (const seg of this.model?.timeline.segments ?? []) {
+      const c = this.chips.get(seg.id);
+      if (!c) continue;
+      if (this.chipPad < 0) {
+        const st = this.doc.defaultView!.getComputedStyle(c.chip);
+        this.chipPad = (parseFloat(st.paddingLeft) || 0) + (parseFloat(st.paddingRight) || 0) + 2;
+      }
+      need = Math.max(need, (Math.max(c.name.scrollWidth, c.info.scrollWidth) + this.chipPad) / seg.duration);
+    }
+    return need;
+  }
+  /** A chip's horizontal padding and border (px), read once. */
+  private chipPad = -1;
 
   /** Focuses chip `id`; focusing selects it unless `select` is false (closing the inspector). */
   focusChip(id: string, select = true): void {
@@ -221,10 +246,14 @@ export class TimelineView {
     });
     chip.addEventListener('pointerdown', (ev) => {
       if (ev.button !== 0) return;
-      this.events.select(id);
+      // A finger selects on press but opens the bottom sheet on its click: opened at the press, the
+      // sheet would lie under the finger when the tap's mouse events and click come, and the click
+      // would land on whatever sheet button is there (it moved the chip with "Later").
+      this.events.select(id, ev.pointerType === 'mouse');
       chip.setPointerCapture?.(ev.pointerId);
       this.drag = { kind: 'move', id, pointerId: ev.pointerId, x0: ev.clientX, started: false, index: null };
     });
+    chip.addEventListener('click', () => this.events.select(id, true));
     chip.addEventListener('keydown', (ev) => this.onKey(id, ev));
     chip.addEventListener('focus', () => {
       this.lastFocused = id;
