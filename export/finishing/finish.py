@@ -30,6 +30,8 @@ SEAM_CONTINUOUS_RATIO = 1.2
 CONTACT_ON_HEIGHT, CONTACT_OFF_HEIGHT = 0.05, 0.07
 CONTACT_ON_SPEED, CONTACT_OFF_SPEED = 0.50, 0.80
 LOCK_LEASH = 0.30
+# a pin stays within this fraction of the leg's length (hip - knee - ankle) of the hip
+LOCK_REACH = 1.0
 # foot lock blend (frames)
 FOOT_BLEND_IN, FOOT_BLEND_OUT = 2, 5
 
@@ -171,6 +173,24 @@ def _ground(F, V, sole, prior: float) -> tuple[float, int]:
     return float(np.median(h[planted].min(axis=1))), int(planted.sum())
 
 
+def _reach(b: list, P: np.ndarray, side: int, tz: float) -> None:
+    """Pulls the pin (b[2], b[3]) toward the generated ankle P[7 + side] (horizontally) until the pinned
+    ankle (at height tz) is within LOCK_REACH of the leg's length from the hip (contacts.reachPin):
+    an unreachable pin would straighten the leg and lift the foot off the floor."""
+    hip, knee, ankle = P[1 + side], P[4 + side], P[7 + side]
+    r = LOCK_REACH * (math.dist(hip.tolist(), knee.tolist()) + math.dist(knee.tolist(), ankle.tolist()))
+    dx, dy, dz = b[2] - float(hip[0]), b[3] - float(hip[1]), tz - float(hip[2])
+    c = dx * dx + dy * dy + dz * dz - r * r
+    if c <= 0:
+        return
+    ex, ey = float(ankle[0]) - b[2], float(ankle[1]) - b[3]
+    a = ex * ex + ey * ey
+    hb = dx * ex + dy * ey  # half of the linear coefficient
+    disc = hb * hb - a * c
+    lam = 1.0 if not (a > 1e-12 and disc >= 0) else min(1.0, max(0.0, (-hb - math.sqrt(disc)) / a))
+    b[2], b[3] = b[2] + lam * ex, b[3] + lam * ey
+
+
 def _smooth(w: float) -> float:
     return w * w * (3 - 2 * w)
 
@@ -265,6 +285,7 @@ def finish_motion(frames: np.ndarray, rest_joints: np.ndarray, sole_y: float, st
                     w = min(1.0, w + 1 / FOOT_BLEND_IN) if c else max(0.0, w - 1 / FOOT_BLEND_OUT)
                     b[0], b[1] = (1.0 if c else 0.0), w
                     if w > 0:
+                        _reach(b, P[i], side, max(az, sole[side]))
                         sw = _smooth(w)
                         tx, ty = ax + sw * (b[2] - ax), ay + sw * (b[3] - ay)
                         tz = az + sw * (max(az, sole[side]) - az)

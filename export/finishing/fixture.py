@@ -5,7 +5,9 @@ The fixture motion, on the body asset's skeleton, four steps of 16 frames:
   step 0: knees bent, the body 4 cm under the floor and drifting 0.3 cm per frame (planted feet slide);
   step 1 (transition 8): a seam pop (4 cm sideways, the left shoulder turned 0.5 rad), then 6 cm under;
   step 2 (transition 10): another pop and sway; the spine and arms move throughout;
-  step 3 (transition 8): continues step 2 with no pop (an already continuous seam: left alone).
+  step 3 (transition 8): continues step 2 with no pop (an already continuous seam: left alone); from
+  frame 40 the legs straighten and the body glides 12 cm on, so the planted feet's pins end out of the
+  legs' reach (the reach clamp, contacts.reachPin).
 """
 
 from __future__ import annotations
@@ -53,12 +55,14 @@ def fixture_motion(rest: np.ndarray, sole_y: float) -> np.ndarray:
     h = standing_height(pose(0.3), rest, sole_y)
     for t in range(T):
         k = 0 if t < 16 else 1 if t < 32 else 2  # step 3 (t >= 48) continues step 2
-        aa = pose(0.3 + 0.03 * np.sin(t / 5))
+        u = min(1.0, max(0.0, (t - 40) / 23))  # from frame 40 on: the legs straighten while the body glides on
+        ramp = u * u * (3 - 2 * u)
+        aa = pose(0.3 + 0.03 * np.sin(t / 5) - 0.27 * ramp)
         aa[3] += [0.05 * np.sin(t / 4), 0.0, 0.03 * np.cos(t / 6)]  # spine1
         aa[16, 2] = -0.2 + 0.1 * np.sin(t / 3) - (0.5 if k == 1 else 0.0)  # left shoulder, pops at seam 1
         aa[17, 2] = 0.2 + 0.1 * np.cos(t / 3) + (0.3 if k == 2 else 0.0)  # right shoulder, pops at seam 2
         aa[0, 2] = 0.02 * k  # a little turn per step
-        x = 0.003 * t + (0.0 if k == 0 else 0.01)
+        x = 0.003 * t + (0.0 if k == 0 else 0.01) + 0.12 * ramp  # planted feet end out of the legs' reach
         y = 0.04 * (k == 1) - 0.03 * (k == 2)
         z = h - (0.04 if k == 0 else 0.06 if k == 1 else 0.05)
         frames[t] = to_frame(aa, [x, y, z])

@@ -1,5 +1,6 @@
 """Motion finishing (export/finishing, the twin of src/core/finish) on constructed motions: a 5 cm pop
-becomes a smooth offset gone after N frames, a sliding planted foot stops (also at ACTOR's 0.4 m/s), an
+becomes a smooth offset gone after N frames, a sliding planted foot stops (also at ACTOR's 0.4 m/s), a pin out of the leg's reach keeps the foot on
+the floor, an
 already continuous seam is left alone, a body 5 cm under the floor is lifted onto it, a jump stays in the air; causality; the committed parity fixture regenerates."""
 
 import json
@@ -86,6 +87,25 @@ def test_foot_planted_while_the_body_skates_at_0_4_m_s_stops_sliding(body):
         assert np.max(np.linalg.norm(P[:, a, :2] - P[0, a, :2], axis=-1)) < 0.002
     assert P[-1, 0, 0] - P[0, 0, 0] == pytest.approx(0.22, abs=1e-4)
     assert reports[0]["locked_frames"] == 12 and reports[0]["foot_lock_cm"] > 21
+
+
+def test_pin_out_of_the_legs_reach_is_pulled_in_and_the_foot_stays_on_the_floor(body, monkeypatch):
+    """Nearly straight legs gliding at 0.3 m/s: the pins fall out of reach after a few frames. They are
+    pulled along (the foot slides) rather than straightening the leg, which lifted the foot off the floor."""
+    import export.finishing.finish as F
+    rest, sole_y = body
+    straight = pose(0.1)
+    hs = standing_height(straight, rest, sole_y)
+    raw = motion(30, lambda t: straight, lambda t: [0.015 * t, 0.0, hs])
+    out, reports = finish_motion(raw, rest, sole_y, [(0, 0)])
+    h, P = soles(out, rest, sole_y)
+    assert np.max(np.abs(h.min(axis=1))) < 0.002  # the lowest sole stays on z = 0 in every frame
+    assert reports[0]["locked_frames"] == 30
+    assert np.linalg.norm(P[3, 7, :2] - P[0, 7, :2]) < 0.002  # pinned while the leg reaches
+    assert np.linalg.norm(P[-1, 7, :2] - P[0, 7, :2]) > 0.2  # then pulled along
+    monkeypatch.setattr(F, "LOCK_REACH", 1e6)  # without the clamp: the straightened leg lifts the foot
+    lifted, _ = finish_motion(raw, rest, sole_y, [(0, 0)])
+    assert soles(lifted, rest, sole_y)[0].min(axis=1).max() > 0.01
 
 
 def test_continuous_seam_is_left_alone(body):

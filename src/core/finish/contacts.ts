@@ -16,7 +16,10 @@
  *   ends when the sole rises above CONTACT_OFF_HEIGHT (7 cm) or the speed exceeds CONTACT_OFF_SPEED
  *   (0.8 m/s) (hysteresis). While in contact the pin stays within LOCK_LEASH (30 cm) of the
  *   generated ankle: a foot the model drags further (the whole body skating) is pulled along at the
- *   generated speed once the leash is taut, never snapped back.
+ *   generated speed once the leash is taut, never snapped back. While its weight is above 0 the pin
+ *   also stays within reach of the leg (LOCK_REACH x hip-knee + knee-ankle from the hip, `reachPin`):
+ *   a pin out of reach straightens the leg and lifts the foot off the floor (measured on the bundled
+ *   MACVAE: the lowest foot rose from 1.1 cm at step 2 to 2.1 cm at step 20 with the 30 cm leash alone).
  * Speeds are horizontal, central differences over neighbouring frames (one-sided at the ends of a
  * step; the frame before a step comes from the previous one), in m/s at `fps`.
  */
@@ -26,6 +29,8 @@ export const CONTACT_OFF_HEIGHT = 0.07;
 export const CONTACT_ON_SPEED = 0.5;
 export const CONTACT_OFF_SPEED = 0.8;
 export const LOCK_LEASH = 0.3;
+/** A pin stays within this fraction of the leg's length (hip - knee - ankle) of the hip. */
+export const LOCK_REACH = 1.0;
 
 export const LEFT_HIP = 1, RIGHT_HIP = 2, LEFT_KNEE = 4, RIGHT_KNEE = 5;
 export const LEFT_ANKLE = 7, RIGHT_ANKLE = 8, LEFT_BALL = 10, RIGHT_BALL = 11;
@@ -87,4 +92,26 @@ export function estimateGround(
 export function nextContact(inContact: boolean, soleHeight: number, speed: number): boolean {
   if (inContact) return soleHeight < CONTACT_OFF_HEIGHT && speed < CONTACT_OFF_SPEED;
   return soleHeight < CONTACT_ON_HEIGHT && speed < CONTACT_ON_SPEED;
+}
+
+/**
+ * Keeps the pin of foot `side` (pin[o], pin[o + 1]: x, y) within reach of its leg: when the pinned
+ * ankle (at height tz) is further than LOCK_REACH x (hip-knee + knee-ankle) from the hip, the pin
+ * moves horizontally toward the generated ankle, just far enough (or all the way when even that is
+ * out of reach). P: the frame's joint positions (kinematics.forwardKinematics, before any IK).
+ */
+export function reachPin(pin: Float64Array, o: number, P: Float64Array, side: number, tz: number): void {
+  const h = 3 * (1 + side), k = 3 * (4 + side), a = 3 * (7 + side);
+  const r = LOCK_REACH * (Math.hypot(P[k] - P[h], P[k + 1] - P[h + 1], P[k + 2] - P[h + 2])
+    + Math.hypot(P[a] - P[k], P[a + 1] - P[k + 1], P[a + 2] - P[k + 2]));
+  const dx = pin[o] - P[h], dy = pin[o + 1] - P[h + 1], dz = tz - P[h + 2];
+  const c = dx * dx + dy * dy + dz * dz - r * r;
+  if (c <= 0) return;
+  const ex = P[a] - pin[o], ey = P[a + 1] - pin[o + 1];
+  const e2 = ex * ex + ey * ey;
+  const hb = dx * ex + dy * ey; // half the linear coefficient of |d + lambda e|^2 + dz^2 - r^2
+  const disc = hb * hb - e2 * c;
+  const lam = !(e2 > 1e-12 && disc >= 0) ? 1 : Math.min(1, Math.max(0, (-hb - Math.sqrt(disc)) / e2));
+  pin[o] += lam * ex;
+  pin[o + 1] += lam * ey;
 }

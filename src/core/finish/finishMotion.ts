@@ -15,7 +15,7 @@
  *            the lift moves from the previous step's (position and velocity) to -g_k with the same
  *            quintic over N frames: no vertical jump between steps.
  * 3. feet    (contacts.ts + twoBoneIK.ts): each foot in contact (hysteresis on the ankle) is pinned
- *            where the contact began (horizontally, on a LOCK_LEASH; its sole kept at or above the
+ *            where the contact began (horizontally, on a LOCK_LEASH and within the leg's reach; its sole kept at or above the
  *            floor), with a weight that blends in over FOOT_BLEND_IN and out over FOOT_BLEND_OUT frames.
  * Stages 1 and 2 see the pre-IK frames of step k-1 (the seam is inertialized on the seamed stream,
  * the lift is added on top), so each stage's state carries over exactly. Every stage uses only frames
@@ -28,7 +28,7 @@
 import { FRAME_DIM, TRANS_OFFSET } from '../frame';
 import { forwardKinematics } from '../kinematics';
 import { NUM_JOINTS, PARENTS, assertSmplhParents } from '../skeleton';
-import { FOOT_JOINTS, LOCK_LEASH, estimateGround, footSpeeds, nextContact, soleOffsets } from './contacts';
+import { FOOT_JOINTS, LOCK_LEASH, estimateGround, footSpeeds, nextContact, reachPin, soleOffsets } from './contacts';
 import { DECAY_SIZE, SEAM_CONTINUOUS_RATIO, SEAM_PARAMS_SIZE, applySeam, decayAt, seamFrames, seamParams, settleFrames, writeDecay } from './inertialize';
 import type { FinishOptions } from './options';
 import { solveLegIK } from './twoBoneIK';
@@ -283,6 +283,7 @@ export class MotionFinisher {
           st[b] = c ? 1 : 0;
           st[b + 1] = w;
           if (w > 0) {
+            reachPin(st, b + 2, P, side, Math.max(az, this.sole[side]));
             const sw = smooth(w);
             const tx = ax + sw * (st[b + 2] - ax), ty = ay + sw * (st[b + 3] - ay);
             const tz = az + sw * (Math.max(az, this.sole[side]) - az); // sole[side]: the ankle's height with its sole on z = 0

@@ -171,6 +171,22 @@ describe('finishMotion on constructed motions', () => {
     expect(reports[0].footLockCm).toBeGreaterThan(21);
   });
 
+  it('a pin out of the leg\'s reach is pulled along and the foot stays on the floor', () => {
+    // nearly straight legs gliding at 0.3 m/s: a pin held where the contact began would be out of
+    // reach after a few frames, and the straightened leg would lift the foot off the floor
+    const straight = pose(0.1);
+    const hs = standingHeight(straight);
+    const T = 30;
+    const raw = motion(T, () => straight, (t) => [0.015 * t, 0, hs]);
+    const { frames, reports } = finishMotion(raw, FINISH_BODY, [{ start: 0, transLen: 0 }], ALL);
+    const pos = joints(frames);
+    for (let t = 0; t < T; t++) expect(Math.abs(lowestSole(pos, t))).toBeLessThan(0.002);
+    expect(reports[0].lockedFrames).toBe(T);
+    const a = 3 * 7;
+    expect(Math.hypot(pos[3 * 156 + a] - pos[a], pos[3 * 156 + a + 1] - pos[a + 1])).toBeLessThan(0.002); // pinned while in reach
+    expect(Math.hypot(pos[(T - 1) * 156 + a] - pos[a], pos[(T - 1) * 156 + a + 1] - pos[a + 1])).toBeGreaterThan(0.2); // then pulled along
+  });
+
   it('an already continuous seam (an interpolated stop after a walk) is left alone', () => {
     const T = 40;
     // 6 cm per frame until the seam, then an interpolation that slows to 1 cm per frame: the seam
