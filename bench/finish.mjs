@@ -57,6 +57,9 @@ async function nodeRunner(mod, modelsDir, manifest) {
   return mod.OrtStepRunner.create(ort, specs, { executionProviders: ['cpu'], graphOptimizationLevel: 'all', intraOpNumThreads: 1 });
 }
 
+/** This process' CPU time (user + system), ms. */
+const processCpuMs = () => { const u = process.cpuUsage(); return (u.user + u.system) / 1000; };
+
 /** CPU time of finishing per frame in Node and (unless skipped) headless Chromium, on one generated timeline. */
 export async function finishCost({ modelsDir = path.join(ROOT, 'public/models'), steps = 20, passes = 9, chromium = true, log = () => {} } = {}) {
   const mod = await buildNode();
@@ -68,7 +71,7 @@ export async function finishCost({ modelsDir = path.join(ROOT, 'public/models'),
   const g = await mod.generate(runner, manifestText, labels, seeds);
   await runner.release();
   const bodyBytes = new Uint8Array(fs.readFileSync(path.join(modelsDir, manifest.body?.file ?? 'body.bin')));
-  const out = { source: `${steps}-step timeline of ${manifest.id} (${g.frames.length / 315} frames)`, node: mod.finishCpu(bodyBytes, g.frames, g.steps, passes), chromium: null };
+  const out = { source: `${steps}-step timeline of ${manifest.id} (${g.frames.length / 315} frames)`, node: mod.finishCpu(bodyBytes, g.frames, g.steps, passes, () => performance.now(), processCpuMs), chromium: null };
   if (chromium) out.chromium = await chromiumCost(modelsDir, manifest, g, passes, log).catch((e) => ({ error: e.message.slice(0, 300) }));
   return { cost: out, generated: g, manifest, mod, bodyBytes };
 }
@@ -153,6 +156,7 @@ async function main() {
   const nSeq = Number(opt('--sequences', 8)), nSteps = Number(opt('--steps', 20));
   const skip = new Set(opt('--skip', '').split(',').filter(Boolean));
   const log = (m) => process.stderr.write(`[finish] ${m}\n`);
+  const load0 = os.loadavg();
   const { cost, mod, manifest, bodyBytes } = await finishCost({ modelsDir, steps: nSteps, chromium: !skip.has('chromium'), log });
   const manifestText = fs.readFileSync(path.join(modelsDir, 'manifest.json'), 'utf8');
   const runner = await nodeRunner(mod, modelsDir, manifest);
@@ -200,7 +204,7 @@ async function main() {
       ground_lift_cm_step20: mean(reports.map((r) => r[r.length - 1].groundLiftCm)),
       foot_lock_cm: mean(reports.flatMap((r) => r.map((x) => x.footLockCm))),
     },
-    machine: { cpus: os.cpus().length, cpu: os.cpus()[0]?.model, loadavg: os.loadavg() },
+    machine: { cpus: os.cpus().length, cpu: os.cpus()[0]?.model, loadavg_start: load0, loadavg: os.loadavg() },
   };
   fs.writeFileSync(path.join(ROOT, 'reports/finish.json'), JSON.stringify(report, null, 1) + '\n');
   const f2 = (x) => (Number.isFinite(x) ? x.toFixed(2) : '-');
@@ -221,6 +225,8 @@ async function main() {
     `Cost per frame (${cost.source}), median us: Node ${Object.entries(cost.node.us_per_frame).map(([k, v]) => `${k} ${v.median.toFixed(1)}`).join(', ')}; ` +
       (cost.chromium && !cost.chromium.error ? `Chromium ${Object.entries(cost.chromium.us_per_frame).map(([k, v]) => `${k} ${v.median.toFixed(1)}`).join(', ')}` : `Chromium: ${cost.chromium?.error ?? 'skipped'}`) +
       `; one new step incrementally: ${cost.node.incremental_last_step_ms.toFixed(2)} ms (Node).`, '',
+    `Node process CPU time per frame (user + system, less sensitive to other load), median us: ${Object.entries(cost.node.cpu_us_per_frame ?? {}).map(([k, v]) => `${k} ${v.median.toFixed(1)}`).join(', ')}. ` +
+      `Load average (1, 5, 15 min) at the start: ${load0.map((x) => x.toFixed(2)).join(', ')}; at the end: ${os.loadavg().map((x) => x.toFixed(2)).join(', ')} (${os.cpus().length} CPUs).`, '',
   ].join('\n');
   fs.writeFileSync(path.join(ROOT, 'reports/finish.md'), md);
   process.stdout.write(md);

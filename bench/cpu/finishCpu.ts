@@ -41,25 +41,35 @@ const OPTIONS: Record<string, FinishOptions> = {
   feet: { seams: false, ground: false, feet: true },
 };
 
-export interface FinishCpu { frames: number; steps: number; passes: number; us_per_frame: Record<string, Stats>; incremental_last_step_ms: number }
+export interface FinishCpu {
+  frames: number; steps: number; passes: number; us_per_frame: Record<string, Stats>; incremental_last_step_ms: number;
+  /** Process CPU time (user + system) per frame, when a CPU clock was given (less sensitive to a loaded machine). */
+  cpu_us_per_frame: Record<string, Stats> | null;
+}
 
-export function finishCpu(bodyBytes: Uint8Array, frames: Float32Array, steps: FinishStep[], passes = 9, now = () => performance.now()): FinishCpu {
+/** cpuNow: the process' CPU time in ms (Node: process.cpuUsage), or null where there is none (a page). */
+export function finishCpu(bodyBytes: Uint8Array, frames: Float32Array, steps: FinishStep[], passes = 9, now = () => performance.now(),
+  cpuNow: (() => number) | null = null): FinishCpu {
   const fb = finishBodyOf(parseBodyAsset(bodyBytes));
   const T = frames.length / FRAME_DIM;
   const out = new Float32Array(frames.length);
   const us: Record<string, Stats> = {};
+  const cpu: Record<string, Stats> = {};
   // warm-up: every stage combination twice first, so the JIT has compiled all of it before timing
   for (let w = 0; w < 2; w++) for (const opt of Object.values(OPTIONS)) new MotionFinisher(fb).finish(frames, steps, opt, out, 0);
   for (const [name, opt] of Object.entries(OPTIONS)) {
     const f = new MotionFinisher(fb);
     f.finish(frames, steps, opt, out, 0); // (buffer allocation)
-    const per: number[] = [];
+    const per: number[] = [], perCpu: number[] = [];
     for (let p = 0; p < passes; p++) {
+      const c0 = cpuNow ? cpuNow() : 0;
       const t0 = now();
       f.finish(frames, steps, opt, out, 0);
       per.push(((now() - t0) * 1e3) / T);
+      if (cpuNow) perCpu.push(((cpuNow() - c0) * 1e3) / T);
     }
     us[name] = stats(per);
+    if (cpuNow) cpu[name] = stats(perCpu);
   }
   // what the page does when a step arrives: finish only that step
   const f = new MotionFinisher(fb);
@@ -70,7 +80,7 @@ export function finishCpu(bodyBytes: Uint8Array, frames: Float32Array, steps: Fi
     f.finish(frames, steps, OPTIONS.all, out, steps.length - 1);
     last.push(now() - t0);
   }
-  return { frames: T, steps: steps.length, passes, us_per_frame: us, incremental_last_step_ms: stats(last).median };
+  return { frames: T, steps: steps.length, passes, us_per_frame: us, incremental_last_step_ms: stats(last).median, cpu_us_per_frame: cpuNow ? cpu : null };
 }
 
 /** Generates `labels` (one chip each, seeds given) with the app's loop on `runner`. */
