@@ -1,7 +1,7 @@
 /**
  * Before/after pictures of motion finishing (issue #16) from the BUILT app and its bundled models:
- * a 20-step timeline (a seeded random walk over the bundle's seen label pairs, as bench/finish.mjs)
- * is generated in the page, then
+ * a mixed 20-step timeline (wave, walk, bow, kick, run, stand, punch, ...; the seeds of bench/finish.mjs's
+ * walk) is generated in the page, then
  *   finish-seam.png        the seam finishing changed most: frames s-1, s and both overlaid, as
  *                          generated (top) and finished (bottom), camera fixed on that seam
  *   finish-foot.png        a planted foot: 3 frames 0.4 s apart overlaid, as generated (top: the foot
@@ -20,7 +20,12 @@ const OUT = path.resolve(process.argv[2] ?? path.join(ROOT, 'reports/screens'));
 const STEPS = 20;
 fs.mkdirSync(OUT, { recursive: true });
 const manifest = JSON.parse(fs.readFileSync(path.join(ROOT, 'public/models/manifest.json'), 'utf8'));
-const walk = labelWalk(manifest, STEPS, 102);
+// a mixed 20-step timeline (gestures, locomotion, kicks), one label change at every step
+const MIXED = ['wave-right-hand', 'walk', 'bow', 'kick', 'run', 'stand', 'punch', 'walk-left', 'raise-up-both-hands', 'dash',
+  'bye', 'walk-turn-right', 'slash', 'call', 'walk-back', 'guide', 'wave-both-hands', 'kick', 'walk', 'stand'];
+const missing = MIXED.filter((l) => !manifest.labels.includes(l));
+if (missing.length) throw new Error(`finishShots: the bundle lacks labels ${missing.join(', ')}`);
+const walk = { labels: MIXED, seeds: labelWalk(manifest, STEPS, 102).seeds };
 
 // joint positions in Node, with the same core code (bench/finish.mjs builds it)
 const { mod, bodyBytes } = await loadFinishCpu('multiact-finish-shots');
