@@ -11,19 +11,21 @@ import { appReady, openFresh, waitGenerated } from './appHelpers.mjs';
 
 const boxes = (page) => page.$$eval('.cleanup input', (els) => Object.fromEntries(els.map((e) => [e.name, e.checked])));
 
-describe('clean-up controls', { timeout: 400_000 }, () => {
+// 900 s: the build (about 2 min), a fresh browser's first page (1 min) and two 3-chip generations on a loaded machine
+describe('clean-up controls', { timeout: 900_000 }, () => {
   let app;
   before(async () => { app = await startApp({ viewport: { width: 1280, height: 800 } }); });
   after(async () => { await app?.close(); });
 
   it('finishing is on by default, toggles without regenerating, and the link replays it', async (t) => {
     const { page, errors } = await openFresh(app);
+    page.setDefaultTimeout(120_000); // actions wait for the page's main thread: 30 s ran out at load 27
     assert.deepEqual(await boxes(page), { seams: true, ground: true, feet: true, asGenerated: false });
     for (const k of [0, 3, 1]) {
       await page.locator('.palette-chip').nth(k).focus();
       await page.keyboard.press('Enter');
     }
-    await waitGenerated(page, 3);
+    await waitGenerated(page, 3, 300_000);
     const shown = await page.evaluate(() => window.__multiact.frames());
     const raw = await page.evaluate(() => window.__multiact.rawFrames());
     assert.equal(shown.length, raw.length);
@@ -61,9 +63,10 @@ describe('clean-up controls', { timeout: 400_000 }, () => {
     await page.close();
 
     const p2 = await app.open(new URL(url).hash);
-    await appReady(p2.page);
+    p2.page.setDefaultTimeout(120_000);
+    await appReady(p2.page, 120_000);
     assert.deepEqual(await boxes(p2.page), { seams: true, ground: true, feet: false, asGenerated: false });
-    await waitGenerated(p2.page, 3);
+    await waitGenerated(p2.page, 3, 300_000);
     assert.deepEqual(await p2.page.evaluate(() => window.__multiact.frames()), noFeet, 'the link replays bit-identical frames');
     assert.deepEqual(p2.errors, []);
     await p2.page.close();
@@ -71,6 +74,7 @@ describe('clean-up controls', { timeout: 400_000 }, () => {
 
   it('an old link (no clean-up field) reads as all on; a malformed one says so and keeps the chips', async () => {
     const { page, errors } = await openFresh(app);
+    page.setDefaultTimeout(120_000);
     await page.locator('.palette-chip').nth(0).focus();
     await page.keyboard.press('Enter');
     await waitGenerated(page, 1);
@@ -88,12 +92,12 @@ describe('clean-up controls', { timeout: 400_000 }, () => {
     const chips = bytes.slice(0, -5); // tag, version, bits, check (2)
     assert.deepEqual(bytes.slice(-5, -2), [1, 1, 7], 'the link ends with the clean-up field (version 1, all on)');
     const oldLink = await app.open(check(chips));
-    await appReady(oldLink.page);
+    await appReady(oldLink.page, 120_000);
     assert.deepEqual(await boxes(oldLink.page), { seams: true, ground: true, feet: true, asGenerated: false });
     assert.equal(await oldLink.page.evaluate(() => window.__multiact.genStatus().notice), '');
     await oldLink.page.close();
     const bad = await app.open(check([...chips, 1, 1, 99]));
-    await appReady(bad.page);
+    await appReady(bad.page, 120_000);
     assert.match(await bad.page.evaluate(() => window.__multiact.genStatus().notice), /clean-up value 99 is not a combination/);
     assert.equal(await bad.page.evaluate(() => window.__multiact.timeline().segments.length), 1, 'the timeline survives');
     assert.deepEqual(await boxes(bad.page), { seams: true, ground: true, feet: true, asGenerated: false });

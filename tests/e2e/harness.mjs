@@ -114,7 +114,9 @@ export async function launchBrowser(viewport = { width: 1000, height: 720 }, { s
  * loads as its own chunk, so after the load event), then for its `what` promise (ready, appReady).
  */
 export async function hookReady(page, what = 'ready') {
-  await page.waitForFunction(() => window.__multiact !== undefined, null, { timeout: 60_000 });
+  // 180 s: the first page of a fresh browser blocked its main thread for 65 s before the hook appeared
+  // (software WebGL, "GPU stall due to ReadPixels"; load average 11 on the shared 2 cores); later pages 5 s
+  await page.waitForFunction(() => window.__multiact !== undefined, null, { timeout: 180_000 });
   await page.evaluate((k) => window.__multiact[k], what);
 }
 
