@@ -114,7 +114,8 @@ export async function launchBrowser(viewport = { width: 1000, height: 720 }, { s
  * loads as its own chunk, so after the load event), then for its `what` promise (ready, appReady).
  */
 export async function hookReady(page, what = 'ready') {
-  // 180 s: on the shared 2-core machine (load 15 to 30) a page load took up to 160 s (measured)
+  // 180 s: on the shared 2-core machine (load 15 to 30) a page load took up to 160 s (measured); the first page
+  // of a fresh browser blocked its main thread for 65 s before the hook appeared (software WebGL, ReadPixels stall)
   await page.waitForFunction(() => window.__multiact !== undefined, null, { timeout: 180_000 });
   await page.evaluate((k) => window.__multiact[k], what);
 }
