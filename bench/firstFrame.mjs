@@ -18,6 +18,7 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { appReady, dragChip, waitGenerated } from '../tests/e2e/appHelpers.mjs';
+import { cpuDelta, cpuSnapshot } from './procCpu.mjs';
 
 export function buildApp(root) {
   const out = fs.mkdtempSync(path.join(os.tmpdir(), 'bench-dist-'));
@@ -88,6 +89,8 @@ export async function timeVisit(page, url, until = 'first') {
       if (m.idle() && m.numFrames() > 0) clearInterval(id);
     }, 10);
   });
+  const cpu0 = cpuSnapshot();
+  const load = os.loadavg()[0];
   await page.goto(url, { waitUntil: 'commit' });
   const r = await page.evaluate(async (n) => {
     const done = () => {
@@ -109,9 +112,65 @@ export async function timeVisit(page, url, until = 'first') {
       // the WASM runtime's start in the worker (fetch + compile + instantiate of the 14 MB module)
       runtime_start_ms: mk['worker:runtime'] !== undefined && mk['worker:start'] !== undefined ? mk['worker:runtime'] - mk['worker:start'] : null,
       models_fetch_ms: mk['worker:fetched'] !== undefined && mk['worker:load'] !== undefined ? mk['worker:fetched'] - mk['worker:load'] : null,
+      time_origin: performance.timeOrigin,
     };
   }, until);
+  r.cpu = cpuDelta(cpu0, cpuSnapshot());
+  r.loadavg1 = load;
+  r.worker = await workerTimeline(page, r.time_origin);
+  r.critical_path = criticalPath(r);
   return r;
+}
+
+/**
+ * The generator worker's own performance entries (its marks and the resources it fetched: the
+ * onnxruntime chunk, the WASM build, the models), on the page's clock (ms since navigation).
+ */
+async function workerTimeline(page, pageOrigin) {
+  const w = page.workers().find((x) => /generator\.worker/.test(x.url()));
+  if (!w) return null;
+  try {
+    const e = await w.evaluate(() => ({
+      origin: performance.timeOrigin,
+      marks: performance.getEntriesByType('mark').map((m) => [m.name, m.startTime]),
+      resources: performance.getEntriesByType('resource').map((x) => [x.name.split('/').pop(), x.startTime, x.responseEnd, x.transferSize]),
+    }));
+    const shift = e.origin - pageOrigin;
+    return {
+      marks: e.marks.map(([n, t]) => [n, Math.round(t + shift)]),
+      resources: e.resources.map(([n, a, b, size]) => [n, Math.round(a + shift), Math.round(b + shift), size]),
+    };
+  } catch {
+    return null;
+  }
+}
+
+/**
+ * The first frame's critical path in phases (ms each, from the page's and the worker's marks):
+ * boot (navigation -> worker created), worker_start (-> worker script running), runtime (-> WASM
+ * runtime started), models (load asked -> models fetched and hashed), session (-> first session
+ * made), first_step (-> first step's result in the page), draw (-> first generated frame presented).
+ * Phases that run in parallel overlap; `sum` is not the total. Wall clock, so it grows with load;
+ * read it beside `cpu` (CPU ms of Chromium's processes over the same visit).
+ */
+export function criticalPath(r) {
+  const m = Object.fromEntries((r.marks ?? []).map(([n, t]) => [n, t]));
+  for (const [n, t] of r.worker?.marks ?? []) m[n] ??= t;
+  const d = (a, b) => (m[a] !== undefined && m[b] !== undefined ? m[b] - m[a] : null);
+  const wasm = r.worker?.resources?.find(([n]) => n.endsWith('.wasm'));
+  return {
+    boot: m['boot:worker'] ?? null,
+    worker_start: d('boot:worker', 'worker:start'),
+    runtime: d('worker:start', 'worker:runtime'),
+    wasm_fetch: wasm ? wasm[2] - wasm[1] : null,
+    wasm_requested: wasm ? wasm[1] : null,
+    manifest: m['app:manifest'] ?? null,
+    models: d('worker:load', 'worker:fetched'),
+    session: m['worker:sessions'] !== undefined ? m['worker:sessions'] - Math.max(m['worker:runtime'] ?? 0, m['worker:fetched'] ?? 0) : null,
+    first_step: d('worker:sessions', 'app:step0'),
+    draw: m['app:step0'] !== undefined ? r.ms - m['app:step0'] : null,
+    main_eval: m['main:eval'] ?? null,
+  };
 }
 
 /** Lets the page finish its work (the rest of the chain, the viewer's full-quality pass) before the
@@ -133,6 +192,25 @@ async function swControls(page, ms = 60e3) {
     while (!navigator.serviceWorker.controller && performance.now() - t0 < limit) await new Promise((r) => setTimeout(r, 50));
     return !!navigator.serviceWorker.controller;
   }, ms);
+}
+
+/**
+ * Load-insensitive companions of a set of visits: medians of Chromium's CPU ms per visit (all
+ * processes, and the renderer alone), of each critical-path phase, and the 1-minute load average
+ * at each visit's start.
+ */
+export function companions(detail) {
+  const ok = detail.filter((d) => d.ms !== undefined);
+  const med = (xs) => stats(xs.filter((x) => typeof x === 'number'))?.median_ms ?? null;
+  const phases = {};
+  for (const k of Object.keys(ok[0]?.critical_path ?? {})) phases[k] = med(ok.map((d) => d.critical_path[k]));
+  return {
+    cpu_ms: stats(ok.map((d) => d.cpu?.total_ms).filter((x) => x !== undefined)),
+    renderer_cpu_ms: med(ok.map((d) => d.cpu?.by_type?.renderer)),
+    gpu_cpu_ms: med(ok.map((d) => d.cpu?.by_type?.['gpu-process'])),
+    critical_path_median_ms: phases,
+    loadavg1: ok.map((d) => d.loadavg1),
+  };
 }
 
 export function stats(values) {
@@ -164,7 +242,57 @@ export async function firstFrame(browserCtxFactory, url, { runs = 3, log = () =>
     }
   }
   if (!times.length) return { value: null, reason: `no run reached a frame: ${JSON.stringify(detail).slice(0, 300)}` };
-  return { ...stats(times), link: hash, detail };
+  return { ...stats(times), ...companions(detail), link: hash, detail };
+}
+
+/**
+ * The first visit of the same 3-chip link on several builds, interleaved (run i visits every build
+ * once, in an order that rotates), so that a change is judged against its baseline under the same
+ * load. `urls`: { name: url of a served build }. Returns { [name]: { median_ms, ..., cpu_ms,
+ * critical_path_median_ms } }.
+ */
+export async function firstFrameInterleaved(browserCtxFactory, urls, { runs = 5, log = () => {} } = {}) {
+  const names = Object.keys(urls);
+  const { hash, reason } = await makeLink(browserCtxFactory, urls[names[0]], 3);
+  if (!hash) return { value: null, reason };
+  const acc = Object.fromEntries(names.map((n) => [n, { times: [], detail: [] }]));
+  for (let i = 0; i < runs; i++) {
+    const order = names.map((_, k) => names[(k + i) % names.length]);
+    for (const n of order) {
+      const ctx = await browserCtxFactory();
+      const page = await ctx.newPage();
+      try {
+        const r = await timeVisit(page, urls[n] + hash);
+        acc[n].times.push(r.ms);
+        acc[n].detail.push(r);
+        await settle(page);
+      } catch (e) {
+        acc[n].detail.push({ error: e.message.slice(0, 300) });
+      } finally {
+        await ctx.close();
+      }
+    }
+    log(`interleaved run ${i + 1}: ${names.map((n) => `${n} ${Math.round(acc[n].times.at(-1) ?? NaN)} ms (cpu ${acc[n].detail.at(-1)?.cpu?.total_ms ?? '?'} ms)`).join(', ')}`);
+  }
+  return Object.fromEntries(names.map((n) => [n, acc[n].times.length
+    ? { ...stats(acc[n].times), ...companions(acc[n].detail), link: hash, detail: acc[n].detail }
+    : { value: null, reason: JSON.stringify(acc[n].detail).slice(0, 300) }]));
+}
+
+/**
+ * A build of another commit of this repository (its tracked files, this checkout's node_modules),
+ * for an interleaved comparison: returns the built folder.
+ */
+export function buildRef(root, ref) {
+  const src = fs.mkdtempSync(path.join(os.tmpdir(), 'bench-ref-'));
+  try {
+    const tar = spawnSync('sh', ['-c', `git -C "${root}" archive "${ref}" | tar -x -C "${src}"`], { encoding: 'utf8' });
+    if (tar.status !== 0) throw new Error(`git archive ${ref} failed: ${tar.stderr.slice(-300)}`);
+    fs.symlinkSync(fs.realpathSync(path.join(root, 'node_modules')), path.join(src, 'node_modules'));
+    return buildApp(src);
+  } finally {
+    fs.rmSync(src, { recursive: true, force: true });
+  }
 }
 
 /**
@@ -189,7 +317,7 @@ export async function warmVisits(browserCtxFactory, url, { runs = 5, log = () =>
         const r = await timeVisit(page, url + hash);
         visits[v].push(r.ms);
         if (r.runtime_start_ms !== null) runtime[v].push(r.runtime_start_ms);
-        row.push({ ms: Math.round(r.ms), controlled: r.controlled, runtime_start_ms: r.runtime_start_ms, models_fetch_ms: r.models_fetch_ms, marks: r.marks });
+        row.push({ ms: Math.round(r.ms), controlled: r.controlled, runtime_start_ms: r.runtime_start_ms, models_fetch_ms: r.models_fetch_ms, marks: r.marks, cpu: r.cpu, loadavg1: r.loadavg1, critical_path: r.critical_path, worker: r.worker });
         await settle(page);
       }
       log(`visits run ${i + 1}: ${row.map((x) => `${x.ms} ms (runtime ${x.runtime_start_ms} ms)`).join(', ')}`);
@@ -215,7 +343,8 @@ export async function warmVisits(browserCtxFactory, url, { runs = 5, log = () =>
   }
   return {
     link: hash, module_in_indexeddb: moduleStore, cold: stats(visits[0]), warm: stats(visits[1]), warm3: stats(visits[2]),
-    runtime_start_ms: { cold: stats(runtime[0]), warm: stats(runtime[1]), warm3: stats(runtime[2]) }, detail,
+    runtime_start_ms: { cold: stats(runtime[0]), warm: stats(runtime[1]), warm3: stats(runtime[2]) },
+    companions: [0, 1, 2].map((v) => companions(detail.filter((row) => Array.isArray(row)).map((row) => row[v]))), detail,
   };
 }
 
@@ -251,7 +380,7 @@ export async function twentyChips(browserCtxFactory, url, { runs = 5, log = () =
     try {
       const r = await timeVisit(page, url + hash, 20);
       times.push(r.ms);
-      detail.push({ ms: Math.round(r.ms), step_times_ms: r.step_times_ms, runtime_start_ms: r.runtime_start_ms });
+      detail.push({ ms: Math.round(r.ms), step_times_ms: r.step_times_ms, runtime_start_ms: r.runtime_start_ms, cpu: r.cpu, loadavg1: r.loadavg1, critical_path: r.critical_path });
       await settle(page);
     } catch (e) {
       detail.push({ error: e.message.slice(0, 300) });
@@ -260,5 +389,5 @@ export async function twentyChips(browserCtxFactory, url, { runs = 5, log = () =
     }
   }
   if (!times.length) return { value: null, reason: `no run generated all 20: ${JSON.stringify(detail).slice(0, 300)}` };
-  return { ...stats(times), link: hash, detail };
+  return { ...stats(times), ...companions(detail), link: hash, detail };
 }

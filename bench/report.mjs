@@ -27,6 +27,32 @@ function find(rows, q) {
   return rows.find((r) => Object.entries(q).every(([k, v]) => r[k] === v));
 }
 
+/**
+ * The page-load figures with their load-insensitive companions: Chromium's CPU ms per visit (all
+ * processes; renderer = page + worker + their compile threads; GPU = SwiftShader), the critical
+ * path's phases (medians) and the 1-minute load average at each visit.
+ */
+function pageLoadLines(rep) {
+  const L = [];
+  const cp = (c) => Object.entries(c ?? {}).filter(([, v]) => v !== null).map(([k, v]) => `${k} ${f(v, 0)}`).join(', ');
+  const one = (name, r) => {
+    if (!r || r.median_ms === undefined) return;
+    L.push(`  - ${name}: median ${f(r.median_ms, 0)} ms (min ${f(r.min_ms, 0)}, max ${f(r.max_ms, 0)}, ${r.runs} runs)` +
+      (r.cpu_ms ? `; Chromium CPU per visit median ${f(r.cpu_ms.median_ms, 0)} ms (renderer ${f(r.renderer_cpu_ms, 0)}, GPU process ${f(r.gpu_cpu_ms, 0)})` : '') +
+      (r.loadavg1 ? `; load average ${r.loadavg1.map((x) => f(x, 1)).join('/')}` : '') + '.');
+    if (r.critical_path_median_ms) L.push(`    Critical path, median ms (phases overlap): ${cp(r.critical_path_median_ms)}.`);
+  };
+  L.push('- Page load (fresh context, headless Chromium, software WebGL; wall clock grows with the machine\'s load, CPU ms hardly):');
+  one('first visit, 3-chip link', rep.first_frame);
+  if (rep.first_frame_baseline) one(`the same visits of baseline ${rep.first_frame_baseline.ref} (interleaved with the above)`, rep.first_frame_baseline);
+  const w = rep.first_frame_warm;
+  if (w?.companions) ['visit 1 (cold)', 'visit 2 (service worker cache)', 'visit 3'].forEach((n, i) => one(`warm visits, ${n}`, { ...([w.cold, w.warm, w.warm3][i] ?? {}), ...w.companions[i] }));
+  else if (w?.warm) one('second visit (service worker cache)', w.warm);
+  one('20-chip link, all generated, first visit', rep.twenty_chips);
+  if (rep.page_load_loadavg) L.push(`  - Load average over the page-load runs: ${rep.page_load_loadavg.start?.map((x) => f(x, 1)).join('/')} at start, ${rep.page_load_loadavg.end?.map((x) => f(x, 1)).join('/')} at end.`);
+  return L;
+}
+
 export function renderMarkdown(rep) {
   const rows = rep.rows ?? [];
   const L = [];
@@ -157,6 +183,7 @@ export function renderMarkdown(rep) {
     L.push(`  Where the time went (first run, ms since navigation): load event ${f(d0.load_event_ms, 0)}; ${d0.status_timeline.map(([t, s]) => `${t}: ${s.replace(/\|/g, '/')}`).join('; ')}; frame on screen ${f(d0.ms, 0)}.`);
     L.push(`  Resources (start-end ms): ${(d0.resources ?? []).map(([n, a, b]) => `${n} ${a}-${b}`).join(', ')}.`);
   }
+  for (const line of pageLoadLines(rep)) L.push(line);
   L.push(`- Models: ${Object.entries(rep.model_bytes ?? {}).map(([k, v]) => `${k} ${mb(v)}`).join(', ')}.`);
   L.push(`- Variant files: ${Object.entries(rep.variant_bytes ?? {}).map(([k, v]) => `${k} ${mb(v)}`).join(', ')}.`);
   const b = rep.bundle_bytes;
