@@ -125,6 +125,13 @@ export class GeneratorClient implements StepRunner {
     });
   }
 
+  /** Starts the step timeout of a request sent without one (see step()). */
+  private armTimeout(w: WorkerLike, id: number, timeoutMs: number): void {
+    const p = this.pending.get(id);
+    if (!p || p.timer || timeoutMs <= 0) return;
+    p.timer = setTimeout(() => this.die(w, `the generator worker did not answer within ${Math.round(timeoutMs / 1000)} s`), timeoutMs);
+  }
+
   /** Starts the worker and loads the models (once; concurrent callers share it). */
   load(): Promise<LoadInfo> {
     if (this.info && this.worker) return Promise.resolve(this.info);
@@ -150,13 +157,25 @@ export class GeneratorClient implements StepRunner {
     for (let attempt = 0; ; attempt++) {
       const copy = attempt < max ? cloneBatch(batch) : batch; // the request transfers its buffers
       try {
-        await this.load();
+        const timeoutMs = this.opts.stepTimeoutMs ?? 60000;
+        const loaded = this.info && this.worker ? null : this.load();
         const w = this.worker!;
         const id = this.nextId++;
         const req = (type === 'macvae'
           ? { type, id, batch: copy as MacvaeBatch }
           : { type, id, batch: copy as ActorBatch }) as WorkerRequest;
-        const res = await this.request(w, req, this.opts.stepTimeoutMs ?? 60000);
+        let res: WorkerResponse;
+        if (loaded) {
+          // Loading: the step is sent now, behind the load (the worker runs requests in order), so
+          // that it starts the moment the models are ready, not a round trip through this (busy,
+          // at page load) thread later. Its timeout starts once the load is done; a failed load
+          // is this step's error (the worker's answer to the step is then dropped).
+          const answer = this.request(w, req, 0);
+          answer.catch(() => {});
+          await loaded;
+          this.armTimeout(w, id, timeoutMs);
+          res = await answer;
+        } else res = await this.request(w, req, timeoutMs);
         if (res.type === 'error') throw new WorkerError(res.error);
         if (res.type !== 'result') throw new Error(`GeneratorClient: ${type} answered ${res.type}`);
         return res.motion;

@@ -11,6 +11,9 @@
 import wasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.wasm?url';
 import asyncifyWasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.asyncify.wasm?url';
 import type * as Ort from 'onnxruntime-web';
+// Static: part of this worker's own chunk, so the runtime's WASM fetch starts as the worker starts
+// (a dynamic import put a second script request before it). The WebGPU build stays dynamic.
+import * as ortWasm from 'onnxruntime-web/wasm';
 import { OrtStepRunner, verifyModelBytes, type OrtModule } from './ortRunner';
 import { configureWasm, startWasmRuntime } from './startRuntime';
 import { wasmThreads } from './wasmThreads';
@@ -24,7 +27,13 @@ type OrtFull = OrtModule & Pick<typeof Ort, 'env'>;
 
 let runner: OrtStepRunner | null = null;
 const marks: [string, number][] = [['start', performance.timeOrigin + performance.now()]];
-const mark = (name: string) => { marks.push([name, performance.timeOrigin + performance.now()]); };
+const mark = (name: string) => {
+  marks.push([name, performance.timeOrigin + performance.now()]);
+  performance.mark(`worker:${name}`); // also on the worker's own timeline (read by bench/firstFrame.mjs)
+};
+performance.mark('worker:start');
+/** Steps run so far (the first few are marked on the worker's timeline). */
+let steps = 0;
 let queue: Promise<void> = Promise.resolve();
 
 function post(msg: WorkerResponse): void {
@@ -64,7 +73,7 @@ const gpuProbe = webgpuAvailable();
  * WebGPU session.
  */
 const wasmRuntime: Promise<OrtFull> = (async () => {
-  const ort = (await import('onnxruntime-web/wasm')) as unknown as OrtFull;
+  const ort = ortWasm as unknown as OrtFull;
   await startWasmRuntime(ort, { wasmUrl, threads: threads() });
   mark('runtime');
   return ort;
@@ -181,7 +190,10 @@ async function handle(req: WorkerRequest): Promise<void> {
       case 'actor': {
         if (!runner) throw new Error(`generator.worker: ${req.type} step before the models were loaded`);
         const t0 = performance.now();
+        const n = steps++;
+        if (n < 3) performance.mark(`worker:step${n}-${req.type}-start`);
         const motion = req.type === 'macvae' ? await runner.macvae(req.batch) : await runner.actor(req.batch);
+        if (n < 3) performance.mark(`worker:step${n}-end`);
         post({ type: 'result', id: req.id, motion, ms: performance.now() - t0 });
         return;
       }

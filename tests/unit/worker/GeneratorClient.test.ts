@@ -39,6 +39,40 @@ const normal: Behaviour = (req, w) => {
 };
 
 describe('GeneratorClient', () => {
+  it('sends the first step behind the load, before the load is answered', async () => {
+    let answerLoad: () => void = () => {};
+    const w = new ScriptedWorker((req, self) => {
+      if (req.type === 'load') answerLoad = () => normal(req, self);
+      else normal(req, self);
+    });
+    const c = new GeneratorClient(() => w, models);
+    const step = c.macvae(batch());
+    await new Promise((r) => setTimeout(r, 20));
+    // the worker already holds the step (it runs its requests in order, after the load)
+    expect(w.received.map((r) => r.type)).toEqual(['load', 'macvae']);
+    answerLoad();
+    expect((await step)[0]).toBe(0.5);
+  });
+
+  it('starts a step\'s timeout only once the load behind which it was sent is done', async () => {
+    const w = new ScriptedWorker((req, self) => {
+      if (req.type === 'load') setTimeout(() => normal(req, self), 80); // a load longer than the step timeout
+      else normal(req, self);
+    });
+    const c = new GeneratorClient(() => w, models, 'auto', {}, { stepTimeoutMs: 30 });
+    expect((await c.macvae(batch())).length).toBe(120 * 315);
+    expect(w.terminated).toBe(false);
+  });
+
+  it('fails a step sent behind a failed load with the load\'s error', async () => {
+    const w = new ScriptedWorker((req, self) => {
+      if (req.type === 'load') self.reply({ type: 'error', id: req.id, error: { name: 'Error', message: 'ortRunner: could not load the macvae model: bad bytes' } });
+      else self.reply({ type: 'error', id: req.id, error: { name: 'Error', message: 'generator.worker: macvae step before the models were loaded' } });
+    });
+    const c = new GeneratorClient(() => w, models);
+    await expect(c.macvae(batch())).rejects.toThrow(/could not load the macvae model: bad bytes/);
+  });
+
   it('loads once and runs steps', async () => {
     const workers: ScriptedWorker[] = [];
     const c = new GeneratorClient(() => { const w = new ScriptedWorker(normal); workers.push(w); return w; }, models);
