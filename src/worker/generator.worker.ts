@@ -116,9 +116,15 @@ async function load(id: number, models: ModelFile[], prefer: 'auto' | Backend): 
   const n = threads();
   if (n === 1 && !self.crossOriginIsolated) notes.push('one WASM thread: the page is not cross-origin isolated');
   const specs = files.map(({ f, bytes }) => ({ kind: f.kind, bytes, output: f.outputs[0] ?? 'motion' }));
+  // ACTOR (the first step, once per timeline) on WASM skips onnxruntime's graph optimiser: on the
+  // bundle's actor it changes the output by float rounding only (< 1e-5, tests/unit/worker/
+  // ortRunner.test.ts) and not the step time, but doubled the CPU of making the session and of its
+  // first run (docs/offline.md, "First frame"), all of it on the first frame's path. MACVAE keeps the full optimiser: its step repeats, for models (the
+  // official one) whose step times were measured with it.
+  const actorOptions = (ep: Backend) => (ep === 'wasm' ? { graphOptimizationLevel: 'disabled' as const } : undefined);
   // MACVAE's session is made by its first step (a warm-up, or the first real MACVAE step): the first
   // motion, ACTOR's, does not wait on it.
-  const build = (ort: OrtModule, ep: Backend) => OrtStepRunner.create(ort, specs.map((s) => ({ ...s, bytes: s.bytes.slice() })), {
+  const build = (ort: OrtModule, ep: Backend) => OrtStepRunner.create(ort, specs.map((s) => ({ ...s, bytes: s.bytes.slice(), options: s.kind === 'actor' ? actorOptions(ep) : undefined })), {
     executionProviders: [ep], graphOptimizationLevel: 'all',
   }, { defer: 'macvae' });
   const buildWasm = async () => {

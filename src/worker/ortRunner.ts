@@ -51,11 +51,12 @@ function outputOf(results: Ort.InferenceSession.OnnxValueMapType, name: string, 
 }
 
 type Kind = 'macvae' | 'actor';
-type ModelSpec = { kind: Kind; bytes: Uint8Array; output: string };
+/** A model to make a session of; `options` (if any) override the runner's for this model alone. */
+type ModelSpec = { kind: Kind; bytes: Uint8Array; output: string; options?: Ort.InferenceSession.SessionOptions };
 
 async function createSession(ort: OrtModule, m: ModelSpec, options: Ort.InferenceSession.SessionOptions): Promise<Session> {
   try {
-    return await ort.InferenceSession.create(m.bytes, options);
+    return await ort.InferenceSession.create(m.bytes, { ...options, ...m.options });
   } catch (e) {
     throw new Error(`ortRunner: could not load the ${m.kind} model: ${(e as Error).message ?? String(e)}`);
   }

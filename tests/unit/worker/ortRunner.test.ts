@@ -150,6 +150,34 @@ describe.skipIf(!dir)(`ortRunner on ${dir ? path.relative(ROOT, dir) : 'no bundl
     await lazy.release();
   }, 60000);
 
+  it('gives a model its own session options, and ACTOR without the graph optimiser computes the same motion (to rounding)', async () => {
+    const { m, specs } = await readSpecs(dir!);
+    const actor = modelOf(m, 'actor');
+    if (!actor) return;
+    const seen: { graphOptimizationLevel?: string }[] = [];
+    const spy = {
+      Tensor: ort.Tensor,
+      InferenceSession: {
+        create: (bytes: Uint8Array, o: ort.InferenceSession.SessionOptions) => { seen.push(o); return ort.InferenceSession.create(bytes, o); },
+      },
+    } as unknown as Pick<typeof ort, 'Tensor' | 'InferenceSession'>;
+    // what the worker makes on WASM (generator.worker.ts): ACTOR 'disabled', MACVAE the runner's 'all'
+    const own = specs.map((sp) => (sp.kind === 'actor' ? { ...sp, options: { graphOptimizationLevel: 'disabled' as const } } : sp));
+    const plain = await OrtStepRunner.create(ort, specs, OPTIONS);
+    const quick = await OrtStepRunner.create(spy, own, OPTIONS);
+    expect(seen.map((o) => o.graphOptimizationLevel).sort()).toEqual(['all', 'disabled']);
+    for (const action of [0, 3]) {
+      const b = () => ({ batch: 1, action: [action], style: [0], length: [40], z: Float32Array.from({ length: actor.latent }, (_, i) => Math.sin(i + action)) });
+      const [x, y] = [await quick.actor(b()), await plain.actor(b())];
+      let d = 0;
+      for (let i = 0; i < x.length; i++) d = Math.max(d, Math.abs(x[i] - y[i]));
+      expect(d).toBeLessThan(1e-5); // float rounding of fused vs unfused ops, no more
+      expect(x.some((v) => v !== 0)).toBe(true);
+    }
+    await plain.release();
+    await quick.release();
+  }, 60000);
+
   it('reports a deferred MACVAE model that does not load as that step\'s error, not as a crash', async () => {
     const { m, specs } = await readSpecs(dir!);
     if (!modelOf(m, 'actor')) return;
