@@ -207,6 +207,9 @@ export function companions(detail) {
   return {
     cpu_ms: stats(ok.map((d) => d.cpu?.total_ms).filter((x) => x !== undefined)),
     renderer_cpu_ms: med(ok.map((d) => d.cpu?.by_type?.renderer)),
+    worker_cpu_ms: med(ok.map((d) => d.cpu?.renderer_threads?.DedicatedWorker)),
+    main_cpu_ms: med(ok.map((d) => d.cpu?.renderer_threads?.main)),
+    compile_pool_cpu_ms: med(ok.map((d) => d.cpu?.renderer_threads?.ThreadPoolForeg)),
     gpu_cpu_ms: med(ok.map((d) => d.cpu?.by_type?.['gpu-process'])),
     critical_path_median_ms: phases,
     loadavg1: ok.map((d) => d.loadavg1),

@@ -24,7 +24,7 @@ const argv = process.argv.slice(2);
 const opt = (k, d) => (argv.includes(k) ? argv[argv.indexOf(k) + 1] : d);
 const runs = Number(opt('--runs', 5));
 const log = (m) => process.stderr.write(`[first-frame] ${m}\n`);
-const cpuLine = (r) => (r?.cpu_ms ? `; Chromium CPU per visit median ${r.cpu_ms.median_ms} ms (renderer ${r.renderer_cpu_ms}, GPU ${r.gpu_cpu_ms}); phases ${JSON.stringify(r.critical_path_median_ms, (k, v) => (typeof v === 'number' ? Math.round(v) : v))}; load ${r.loadavg1.map((x) => x.toFixed(1)).join('/')}` : '');
+const cpuLine = (r) => (r?.cpu_ms ? `; Chromium CPU per visit median ${r.cpu_ms.median_ms} ms (renderer ${r.renderer_cpu_ms}: worker thread ${r.worker_cpu_ms}, main thread ${r.main_cpu_ms}, thread pool ${r.compile_pool_cpu_ms}; GPU ${r.gpu_cpu_ms}); phases ${JSON.stringify(r.critical_path_median_ms, (k, v) => (typeof v === 'number' ? Math.round(v) : v))}; load ${r.loadavg1.map((x) => x.toFixed(1)).join('/')}` : '');
 const line = (name, r) => (r?.median_ms !== undefined ? `${name}: median ${r.median_ms.toFixed(0)} ms, min ${r.min_ms.toFixed(0)}, max ${r.max_ms.toFixed(0)} over ${r.runs} runs${cpuLine(r)}` : `${name}: ${JSON.stringify(r).slice(0, 300)}`);
 const baseRef = opt('--baseline');
 const built = buildApp(ROOT);

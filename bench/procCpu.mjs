@@ -39,7 +39,25 @@ function typeOf(pid) {
   }
 }
 
-/** { pid: { type, ms } } for every Chromium process below `root` (default: this process). */
+/** { comm: ms } over a process's threads (comm: the kernel's 15-character thread name). */
+function threadsOf(pid) {
+  const out = {};
+  try {
+    for (const tid of fs.readdirSync(`/proc/${pid}/task`)) {
+      const st = readStat(`${pid}/task/${tid}`);
+      if (!st) continue;
+      // the main thread (tid = pid) carries the process's name; call it what it is
+      const comm = String(tid) === String(pid) ? 'main' : fs.readFileSync(`/proc/${pid}/task/${tid}/comm`, 'utf8').trim();
+      out[tid] = { comm, ms: st.cpuTicks * TICK_MS };
+    }
+  } catch { /* exited */ }
+  return out;
+}
+
+/**
+ * { pid: { type, ms, threads? } } for every Chromium process below `root` (default: this
+ * process); renderers also by thread (threads: { tid: { comm, ms } }).
+ */
 export function cpuSnapshot(root = process.pid) {
   if (!fs.existsSync('/proc/self/stat')) return null;
   const children = new Map();
@@ -54,7 +72,7 @@ export function cpuSnapshot(root = process.pid) {
   const walk = (pid) => {
     for (const c of children.get(pid) ?? []) {
       const type = typeOf(c.pid);
-      if (type) out[c.pid] = { type, ms: c.cpuTicks * TICK_MS };
+      if (type) out[c.pid] = { type, ms: c.cpuTicks * TICK_MS, ...(type === 'renderer' ? { threads: threadsOf(c.pid) } : {}) };
       walk(c.pid);
     }
   };
@@ -62,15 +80,27 @@ export function cpuSnapshot(root = process.pid) {
   return out;
 }
 
-/** CPU ms spent between two snapshots, in all and by process type. */
+/**
+ * CPU ms spent between two snapshots: in all, by process type, and the renderers' by thread name
+ * (renderer_threads: main = the page's main thread, DedicatedWorker = the generator
+ * worker, ThreadPoolForeg/ThreadPoolBackg = V8's background compiles among others). The worker
+ * thread's figure is the least disturbed by load: it does the model work and no polling or frames,
+ * whereas the main thread, compositor and GPU process draw frames as long as the visit lasts.
+ */
 export function cpuDelta(a, b) {
   if (!a || !b) return null;
   const by = {};
+  const threads = {};
   let total = 0;
   for (const [pid, p] of Object.entries(b)) {
-    const d = p.ms - (a[pid]?.type === p.type ? a[pid].ms : 0);
+    const same = a[pid]?.type === p.type;
+    const d = p.ms - (same ? a[pid].ms : 0);
     by[p.type] = (by[p.type] ?? 0) + d;
     total += d;
+    for (const [tid, t] of Object.entries(p.threads ?? {})) {
+      const before = same ? a[pid].threads?.[tid] : undefined;
+      threads[t.comm] = (threads[t.comm] ?? 0) + t.ms - (before?.comm === t.comm ? before.ms : 0);
+    }
   }
-  return { total_ms: total, by_type: by };
+  return { total_ms: total, by_type: by, renderer_threads: threads };
 }

@@ -29,7 +29,8 @@ function find(rows, q) {
 
 /**
  * The page-load figures with their load-insensitive companions: Chromium's CPU ms per visit (all
- * processes; renderer = page + worker + their compile threads; GPU = SwiftShader), the critical
+ * processes; renderer = page + worker + their compile threads, the worker thread alone being the
+ * least load-sensitive; GPU = SwiftShader), the critical
  * path's phases (medians) and the 1-minute load average at each visit.
  */
 function pageLoadLines(rep) {
@@ -38,7 +39,7 @@ function pageLoadLines(rep) {
   const one = (name, r) => {
     if (!r || r.median_ms === undefined) return;
     L.push(`  - ${name}: median ${f(r.median_ms, 0)} ms (min ${f(r.min_ms, 0)}, max ${f(r.max_ms, 0)}, ${r.runs} runs)` +
-      (r.cpu_ms ? `; Chromium CPU per visit median ${f(r.cpu_ms.median_ms, 0)} ms (renderer ${f(r.renderer_cpu_ms, 0)}, GPU process ${f(r.gpu_cpu_ms, 0)})` : '') +
+      (r.cpu_ms ? `; Chromium CPU per visit median ${f(r.cpu_ms.median_ms, 0)} ms (renderer ${f(r.renderer_cpu_ms, 0)}: generator worker thread ${f(r.worker_cpu_ms, 0)}, main thread ${f(r.main_cpu_ms, 0)}, thread pool ${f(r.compile_pool_cpu_ms, 0)}; GPU process ${f(r.gpu_cpu_ms, 0)})` : '') +
       (r.loadavg1 ? `; load average ${r.loadavg1.map((x) => f(x, 1)).join('/')}` : '') + '.');
     if (r.critical_path_median_ms) L.push(`    Critical path, median ms (phases overlap): ${cp(r.critical_path_median_ms)}.`);
   };
