@@ -54,7 +54,7 @@ export async function makeLink(browserCtxFactory, url, n) {
   const page = await ctx.newPage();
   try {
     await page.goto(url);
-    await appReady(page, 60e3);
+    await appReady(page, 300e3); // generous: on a loaded machine the first load alone took over a minute
     const gen = await page.evaluate(() => window.__multiact.genStatus());
     if (gen.kind === 'error') return { reason: `the app reports an error: ${gen.text}` };
     const labels = await page.$$eval('.palette-chip', (els) => els.map((e) => e.dataset.label));
@@ -184,7 +184,7 @@ async function settle(page) {
 }
 
 /** Until the page's service worker is active and controls it (or `ms` passed): true if it does. */
-async function swControls(page, ms = 60e3) {
+async function swControls(page, ms = 300e3) {
   return page.evaluate(async (limit) => {
     const t0 = performance.now();
     if (!navigator.serviceWorker) return false;
