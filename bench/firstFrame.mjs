@@ -54,7 +54,9 @@ export async function makeLink(browserCtxFactory, url, n) {
   const page = await ctx.newPage();
   try {
     await page.goto(url);
-    await appReady(page, 300e3); // generous: on a loaded machine the first load alone took over a minute
+    // generous waits: on a loaded machine the first load alone took over a minute
+    await page.waitForFunction(() => window.__multiact !== undefined, null, { timeout: 300e3 });
+    await appReady(page, 300e3);
     const gen = await page.evaluate(() => window.__multiact.genStatus());
     if (gen.kind === 'error') return { reason: `the app reports an error: ${gen.text}` };
     const labels = await page.$$eval('.palette-chip', (els) => els.map((e) => e.dataset.label));
