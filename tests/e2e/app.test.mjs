@@ -5,10 +5,10 @@
  */
 import assert from 'node:assert/strict';
 import { after, before, describe, it } from 'node:test';
-import { decodePng, diffPixels, frames, startApp } from './harness.mjs';
+import { decodePng, diffPixels, frames, startApp, waitMs } from './harness.mjs';
 import { appReady, dragChip, openFresh, reorderChip, waitGenerated } from './appHelpers.mjs';
 
-describe('timeline app', { timeout: 400_000 }, () => {
+describe('timeline app', { timeout: waitMs(400_000) }, () => {
   let app;
   before(async () => { app = await startApp({ viewport: { width: 1280, height: 800 } }); });
   after(async () => { await app?.close(); });
@@ -22,7 +22,7 @@ describe('timeline app', { timeout: 400_000 }, () => {
     const pick = [labels[0], labels[Math.min(4, labels.length - 1)], labels[2]];
     await dragChip(page, pick[0]);
     // The body moves as soon as step 1 exists, before the others are dropped.
-    await page.waitForFunction(() => window.__multiact.numFrames() > 0, null, { timeout: 60_000 });
+    await page.waitForFunction(() => window.__multiact.numFrames() > 0, null, { timeout: waitMs(60_000) });
     await dragChip(page, pick[1]);
     await dragChip(page, pick[2]);
     const ms = await waitGenerated(page, 3);
@@ -103,7 +103,7 @@ describe('timeline app', { timeout: 400_000 }, () => {
     await waitGenerated(page, tl.segments.length);
     // The first MACVAE step waited for the first motion frames: they have been on screen.
     await page.evaluate(() => window.__multiact.viewer.motionPresented(30_000));
-    await page.waitForFunction(() => window.__multiact.viewer.isEnhanced, null, { timeout: 30_000 });
+    await page.waitForFunction(() => window.__multiact.viewer.isEnhanced, null, { timeout: waitMs(30_000) });
     const { samples, full, width, css, ratio } = await page.evaluate(() => {
       const r = window.__multiact.viewer.renderer;
       return { samples: window.__viewSamples, full: Math.min(window.devicePixelRatio || 1, 2), width: r.domElement.width, css: r.domElement.clientWidth, ratio: r.getPixelRatio() };

@@ -1,5 +1,5 @@
 /** Helpers for the timeline app's end-to-end tests (drag chips, wait for generation). */
-import { hookReady } from './harness.mjs';
+import { hookReady, waitMs } from './harness.mjs';
 
 /** Drags palette chip `label` onto the timeline at its end (pointer events, like a mouse user). */
 export async function dragChip(page, label) {
@@ -33,14 +33,14 @@ export async function waitGenerated(page, n, timeout = 120_000) {
   await page.waitForFunction((k) => {
     const m = window.__multiact;
     return m.timeline().segments.length === k && m.idle();
-  }, n, { timeout });
+  }, n, { timeout: waitMs(timeout) });
   return Date.now() - t0;
 }
 
 /** Waits for the app (hookReady 'appReady'), then for its palette or its error status. Also used by bench/. */
 export async function appReady(page, timeout = 30_000) {
   await hookReady(page, 'appReady');
-  await page.waitForFunction(() => document.querySelectorAll('.palette-chip').length > 0 || window.__multiact.genStatus().kind === 'error', null, { timeout });
+  await page.waitForFunction(() => document.querySelectorAll('.palette-chip').length > 0 || window.__multiact.genStatus().kind === 'error', null, { timeout: waitMs(timeout) });
 }
 
 /** Opens the page with an empty autosave (pages of one test browser share localStorage). */

@@ -22,6 +22,14 @@ export const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '
 export const OUT_DIR = path.join(ROOT, 'tests/e2e/out');
 const VITE = path.join(ROOT, 'node_modules/vite/bin/vite.js');
 export const CHROMIUM = process.env.CHROMIUM_PATH || '/usr/bin/chromium';
+/**
+ * Waits scaled for a loaded machine: `E2E_TIMEOUT_SCALE=4 node --test ...` multiplies every wait of
+ * the harness and of the files that use it (default 1). A timeout is no assertion here (speed is
+ * the bench's business), only how long a test waits before it gives up.
+ */
+export const timeoutScale = Math.max(1, Number(process.env.E2E_TIMEOUT_SCALE) || 1);
+export const waitMs = (ms) => ms * timeoutScale;
+
 export const CHROMIUM_ARGS = [
   '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
   '--disable-sync', '--no-first-run', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
@@ -114,7 +122,7 @@ export async function launchBrowser(viewport = { width: 1000, height: 720 }, { s
  * loads as its own chunk, so after the load event), then for its `what` promise (ready, appReady).
  */
 export async function hookReady(page, what = 'ready') {
-  await page.waitForFunction(() => window.__multiact !== undefined, null, { timeout: 60_000 });
+  await page.waitForFunction(() => window.__multiact !== undefined, null, { timeout: waitMs(60_000) });
   await page.evaluate((k) => window.__multiact[k], what);
 }
 

@@ -15,7 +15,7 @@ import path from 'node:path';
 import { after, before, describe, it } from 'node:test';
 import { startServer } from '../../bench/chromium.mjs';
 import { dragChip, waitGenerated, appReady } from './appHelpers.mjs';
-import { buildOnce, hookReady, launchBrowser, OUT_DIR, ROOT, screenshot } from './harness.mjs';
+import { buildOnce, hookReady, launchBrowser, OUT_DIR, ROOT, screenshot, waitMs } from './harness.mjs';
 
 const VITE = path.join(ROOT, 'node_modules/vite/bin/vite.js');
 const NEXT_ID_SUFFIX = '-next';
@@ -54,7 +54,7 @@ async function swControls(page) {
   });
 }
 
-describe('offline and updates (service worker)', { timeout: 900_000 }, () => {
+describe('offline and updates (service worker)', { timeout: waitMs(900_000) }, () => {
   let dir, server, browser, current, bundleId, next;
   before(async () => {
     fs.mkdirSync(OUT_DIR, { recursive: true });
@@ -142,7 +142,7 @@ describe('offline and updates (service worker)', { timeout: 900_000 }, () => {
     // the next visit: served from the cache (bundle A) while the new worker installs; untouched,
     // the page reloads into bundle B when that worker takes over
     await page.goto(server.url + '/', { waitUntil: 'load' });
-    await page.waitForFunction((id) => window.__multiact?.modelId?.() === id, next.id, { timeout: 180_000, polling: 250 });
+    await page.waitForFunction((id) => window.__multiact?.modelId?.() === id, next.id, { timeout: waitMs(180_000), polling: 250 });
     await appReady(page, 60_000);
     assert.notEqual(await page.evaluate(() => window.__multiact.genStatus().kind), 'error');
     const models = (await cachedUrls(page)).filter((e) => e.url.includes('/models/'));
