@@ -52,6 +52,7 @@ export function distBytes(dir) {
 export async function makeLink(browserCtxFactory, url, n) {
   const ctx = await browserCtxFactory();
   const page = await ctx.newPage();
+  page.setDefaultTimeout(120e3); // the drags' own waits too (30 s by default)
   try {
     await page.goto(url);
     // generous waits: on a loaded machine the first load alone took over a minute

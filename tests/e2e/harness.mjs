@@ -111,6 +111,7 @@ export async function launchBrowser(viewport = { width: 1000, height: 720 }, { s
     executablePath: CHROMIUM, headless: true, args: CHROMIUM_ARGS, viewport, deviceScaleFactor: 1, serviceWorkers,
     ...(touch ? { hasTouch: true, isMobile: true } : {}),
   });
+  if (timeoutScale > 1) context.setDefaultTimeout(waitMs(30_000)); // playwright's own waits (drags, clicks)
   return {
     context,
     close: async () => { await context.close(); fs.rmSync(userDataDir, { recursive: true, force: true }); },
