@@ -22,6 +22,14 @@ export const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '
 export const OUT_DIR = path.join(ROOT, 'tests/e2e/out');
 const VITE = path.join(ROOT, 'node_modules/vite/bin/vite.js');
 export const CHROMIUM = process.env.CHROMIUM_PATH || '/usr/bin/chromium';
+/**
+ * Waits scaled for a loaded machine: `E2E_TIMEOUT_SCALE=4 node --test ...` multiplies every wait of
+ * the harness and of the files that use it (default 1). A timeout is no assertion here (speed is
+ * the bench's business), only how long a test waits before it gives up.
+ */
+export const timeoutScale = Math.max(1, Number(process.env.E2E_TIMEOUT_SCALE) || 1);
+export const waitMs = (ms) => ms * timeoutScale;
+
 export const CHROMIUM_ARGS = [
   '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
   '--disable-sync', '--no-first-run', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
@@ -103,6 +111,7 @@ export async function launchBrowser(viewport = { width: 1000, height: 720 }, { s
     executablePath: CHROMIUM, headless: true, args: CHROMIUM_ARGS, viewport, deviceScaleFactor: 1, serviceWorkers,
     ...(touch ? { hasTouch: true, isMobile: true } : {}),
   });
+  if (timeoutScale > 1) context.setDefaultTimeout(waitMs(30_000)); // playwright's own waits (drags, clicks)
   return {
     context,
     close: async () => { await context.close(); fs.rmSync(userDataDir, { recursive: true, force: true }); },
@@ -114,9 +123,10 @@ export async function launchBrowser(viewport = { width: 1000, height: 720 }, { s
  * loads as its own chunk, so after the load event), then for its `what` promise (ready, appReady).
  */
 export async function hookReady(page, what = 'ready') {
-  // 180 s: on the shared 2-core machine (load 15 to 30) a page load took up to 160 s (measured); the first page
-  // of a fresh browser blocked its main thread for 65 s before the hook appeared (software WebGL, ReadPixels stall)
-  await page.waitForFunction(() => window.__multiact !== undefined, null, { timeout: 180_000 });
+  // 180 s (x E2E_TIMEOUT_SCALE): on the shared 2-core machine (load 15 to 30) a page load took up to 160 s
+  // (measured); the first page of a fresh browser blocked its main thread for 65 s before the hook appeared
+  // (software WebGL, ReadPixels stall)
+  await page.waitForFunction(() => window.__multiact !== undefined, null, { timeout: waitMs(180_000) });
   await page.evaluate((k) => window.__multiact[k], what);
 }
 
