@@ -78,7 +78,7 @@ describe('offline and updates (service worker)', { timeout: waitMs(900_000) }, (
     const page = await context.newPage();
     const errors = [];
     page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
-    await page.goto(server.url + '/', { waitUntil: 'load' });
+    await page.goto(server.url + '/?demo=0', { waitUntil: 'load' }); // an empty timeline, not the first visit's demo
     await appReady(page, 60_000);
     const labels = await page.$$eval('.palette-chip', (els) => els.map((e) => e.dataset.label));
     for (const l of labels.slice(0, 3)) await dragChip(page, l);
