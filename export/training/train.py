@@ -141,9 +141,10 @@ def init_output(model, train_data: Data, mean_init: bool = True) -> str:
 
 
 def sampling_weights(data: Data, change_weight: float) -> Tensor | None:
-    """Per-window draw weights (N,): change_weight for windows whose label changes, 1 for the rest; None
-    for uniform epochs (change_weight 1, or ACTOR data)."""
-    if change_weight == 1.0 or data.prev_action is None:
+    """Per-window draw weights (N,) of MACVAE windows: change_weight for windows whose label changes, 1 for
+    the rest; None for uniform epochs (change_weight 1). ACTOR data has no label change (its prev_action
+    is a 0 placeholder), so main() passes 1 for ACTOR."""
+    if change_weight == 1.0:
         return None
     if change_weight <= 0:
         raise ValueError(f"train: change_weight must be > 0, got {change_weight}")
@@ -388,6 +389,10 @@ def main(argv=None) -> None:
             "extra_windows": args.extra_windows if args.kind == "macvae" else "", **body_info}
     if body_info.get("loss_body") == "joints" and distributed.env_rank() == 0:
         print(f"train: {body_info['note']}", flush=True)
+    change_weight = args.change_weight if args.kind == "macvae" else 1.0
+    if distributed.wanted(args) and (args.warmup_steps or change_weight != 1.0):
+        raise SystemExit("train: --warmup-steps and --change-weight are not implemented in the CUDA / DDP loop yet "
+                         f"(got {args.warmup_steps}, {change_weight}); leave them at 0 and 1 there")
     if distributed.wanted(args):  # CUDA, torchrun or --scaled: the device / DDP layer (docs/training.md)
         rt = distributed.setup(args.device)
         try:
@@ -398,7 +403,7 @@ def main(argv=None) -> None:
         finally:
             distributed.teardown(rt)
         return
-    info.update(warmup_steps=args.warmup_steps, change_weight=args.change_weight)
+    info.update(warmup_steps=args.warmup_steps, change_weight=change_weight)
     train(cfg, tr, va, body, run_dir, args.minutes, args.batch_size, args.lr, args.seed, args.resume,
           val_every_s=args.val_every, extra_info=info, mean_init=not args.no_mean_init, max_steps=args.max_steps,
-          warmup_steps=args.warmup_steps, change_weight=args.change_weight)
+          warmup_steps=args.warmup_steps, change_weight=change_weight)
