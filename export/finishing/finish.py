@@ -34,6 +34,10 @@ LOCK_LEASH = 0.30
 LOCK_REACH = 1.0
 # foot lock blend (frames)
 FOOT_BLEND_IN, FOOT_BLEND_OUT = 2, 5
+# a fully locked foot whose pin leaves the leg's reach steps instead of sliding (contacts.ts, `STEP_FRAMES`):
+# over STEP_FRAMES frames it moves from the pin to the generated ankle, lifted by STEP_LIFT * sin(pi u);
+# one foot at a time (while the other steps, the reach clamp pulls the pin along); STEP_FRAMES 0: no steps
+STEP_FRAMES, STEP_LIFT = 4, 0.04
 
 
 def seam_frames(trans_len: float, step_len: int) -> int:
@@ -173,14 +177,21 @@ def _ground(F, V, sole, prior: float) -> tuple[float, int]:
     return float(np.median(h[planted].min(axis=1))), int(planted.sum())
 
 
+def _leg_reach(P: np.ndarray, side: int, px: float, py: float, tz: float) -> tuple[float, float, float, float]:
+    """(dx, dy, dz, c): the pinned ankle (px, py, tz) relative to the hip, and c = |d|^2 - r^2 with
+    r = LOCK_REACH x (hip-knee + knee-ankle); c > 0: out of reach (contacts.outOfReach)."""
+    hip, knee, ankle = P[1 + side], P[4 + side], P[7 + side]
+    r = LOCK_REACH * (math.dist(hip.tolist(), knee.tolist()) + math.dist(knee.tolist(), ankle.tolist()))
+    dx, dy, dz = px - float(hip[0]), py - float(hip[1]), tz - float(hip[2])
+    return dx, dy, dz, dx * dx + dy * dy + dz * dz - r * r
+
+
 def _reach(b: list, P: np.ndarray, side: int, tz: float) -> None:
     """Pulls the pin (b[2], b[3]) toward the generated ankle P[7 + side] (horizontally) until the pinned
     ankle (at height tz) is within LOCK_REACH of the leg's length from the hip (contacts.reachPin):
     an unreachable pin would straighten the leg and lift the foot off the floor."""
-    hip, knee, ankle = P[1 + side], P[4 + side], P[7 + side]
-    r = LOCK_REACH * (math.dist(hip.tolist(), knee.tolist()) + math.dist(knee.tolist(), ankle.tolist()))
-    dx, dy, dz = b[2] - float(hip[0]), b[3] - float(hip[1]), tz - float(hip[2])
-    c = dx * dx + dy * dy + dz * dz - r * r
+    ankle = P[7 + side]
+    dx, dy, _, c = _leg_reach(P, side, b[2], b[3], tz)
     if c <= 0:
         return
     ex, ey = float(ankle[0]) - b[2], float(ankle[1]) - b[3]
@@ -195,6 +206,19 @@ def _smooth(w: float) -> float:
     return w * w * (3 - 2 * w)
 
 
+def _step_target(b: list, ax: float, ay: float, tzs: float) -> tuple[float, float, float]:
+    """One frame of a foot's step (b[4] frames left, from (b[5], b[6])): the ankle target, and at the
+    step's last frame the foot is planted again under the generated ankle (contacts.stepTarget)."""
+    b[4] -= 1
+    u = 1.0 - b[4] / STEP_FRAMES  # 1/STEP_FRAMES .. 1
+    su = _smooth(u)
+    tx, ty = b[5] + su * (ax - b[5]), b[6] + su * (ay - b[6])
+    tz = tzs + STEP_LIFT * math.sin(math.pi * u) if b[4] > 0 else tzs
+    if b[4] == 0:
+        b[0], b[1], b[2], b[3] = 1.0, 1.0, ax, ay
+    return tx, ty, tz
+
+
 def finish_motion(frames: np.ndarray, rest_joints: np.ndarray, sole_y: float, steps: Sequence, *, seams: bool = True,
                   ground: bool = True, feet: bool = True, fps: float = FPS) -> tuple[np.ndarray, list[dict]]:
     """Finishes a generated motion (the twin of src/core/finish/finishMotion.ts).
@@ -207,7 +231,7 @@ def finish_motion(frames: np.ndarray, rest_joints: np.ndarray, sole_y: float, st
         [start_k, start_k+1), the last one to T; the first starts at 0 (ACTOR's: transition 0).
     seams / ground / feet: the three stages (all on: the page's default).
     Returns (finished frames (T, 315) float32, one report per step: {"step", "seam_cm",
-    "ground_lift_cm", "planted_frames", "foot_lock_cm", "locked_frames"}).
+    "ground_lift_cm", "planted_frames", "foot_lock_cm", "locked_frames", "foot_steps"}).
     """
     raw = np.asarray(frames, dtype=np.float32).reshape(-1, 315)
     T = len(raw)
@@ -221,7 +245,8 @@ def finish_motion(frames: np.ndarray, rest_joints: np.ndarray, sole_y: float, st
         e = spans[k + 1][0] if k + 1 < len(spans) else T
         n = e - s
         W = raw[s:e].astype(np.float64)
-        rep = {"step": k, "seam_cm": 0.0, "ground_lift_cm": 0.0, "planted_frames": 0, "foot_lock_cm": 0.0, "locked_frames": 0}
+        rep = {"step": k, "seam_cm": 0.0, "ground_lift_cm": 0.0, "planted_frames": 0, "foot_lock_cm": 0.0, "locked_frames": 0,
+               "foot_steps": 0}
         N = seam_frames(trans, n)
         has = st["has"]
         # 1. seams
@@ -262,7 +287,8 @@ def finish_motion(frames: np.ndarray, rest_joints: np.ndarray, sole_y: float, st
         lift_v = L[-1] - L[-2] if n >= 2 else (L[-1] - st["lift"] if has else 0.0)
         rep["ground_lift_cm"] = float(L[-1] * 100)
         # 3. feet
-        foot = [list(x) for x in st["foot"]] if has else [[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]]
+        # per foot: contact, weight, pin x, pin y, step frames left, step start x, y
+        foot = [list(x) for x in st["foot"]] if has else [[0.0] * 7, [0.0] * 7]
         if feet:
             G, P = forward_kinematics(W, rest, LEG_JOINTS)  # lifted, before any IK (IK on frame i leaves i+1 alone)
             for i in range(n):
@@ -270,6 +296,12 @@ def finish_motion(frames: np.ndarray, rest_joints: np.ndarray, sole_y: float, st
                 for side in (0, 1):
                     b = foot[side]
                     ax, ay, az = (float(v) for v in P[i, 7 + side])
+                    tzs = max(az, sole[side])  # the ankle's height with its sole on z = 0 (or above)
+                    if b[4] > 0:  # stepping: from the old pin toward the generated ankle, lifted
+                        tx, ty, tz = _step_target(b, ax, ay, tzs)
+                        rep["foot_lock_cm"] = max(rep["foot_lock_cm"], 100 * math.sqrt((tx - ax) ** 2 + (ty - ay) ** 2 + (tz - az) ** 2))
+                        solve_leg_ik(W[i], side, G[i], P[i], (tx, ty, tz))
+                        continue
                     prev = b[0] == 1
                     h, v = az - sole[side], V[i, side]
                     c = (h < CONTACT_OFF_HEIGHT and v < CONTACT_OFF_SPEED) if prev else (h < CONTACT_ON_HEIGHT and v < CONTACT_ON_SPEED)
@@ -284,11 +316,18 @@ def finish_motion(frames: np.ndarray, rest_joints: np.ndarray, sole_y: float, st
                         b[2], b[3] = ax + sw * (b[2] - ax), ay + sw * (b[3] - ay)
                     w = min(1.0, w + 1 / FOOT_BLEND_IN) if c else max(0.0, w - 1 / FOOT_BLEND_OUT)
                     b[0], b[1] = (1.0 if c else 0.0), w
+                    if STEP_FRAMES > 0 and c and w >= 1 and foot[1 - side][4] == 0 and _leg_reach(P[i], side, b[2], b[3], tzs)[3] > 0:
+                        b[4], b[5], b[6] = STEP_FRAMES, b[2], b[3]  # out of reach: a step starts on this frame
+                        tx, ty, tz = _step_target(b, ax, ay, tzs)
+                        rep["foot_lock_cm"] = max(rep["foot_lock_cm"], 100 * math.sqrt((tx - ax) ** 2 + (ty - ay) ** 2 + (tz - az) ** 2))
+                        solve_leg_ik(W[i], side, G[i], P[i], (tx, ty, tz))
+                        rep["foot_steps"] += 1
+                        continue
                     if w > 0:
-                        _reach(b, P[i], side, max(az, sole[side]))
+                        _reach(b, P[i], side, tzs)
                         sw = _smooth(w)
                         tx, ty = ax + sw * (b[2] - ax), ay + sw * (b[3] - ay)
-                        tz = az + sw * (max(az, sole[side]) - az)
+                        tz = az + sw * (tzs - az)
                         rep["foot_lock_cm"] = max(rep["foot_lock_cm"], 100 * math.sqrt((tx - ax) ** 2 + (ty - ay) ** 2 + (tz - az) ** 2))
                         solve_leg_ik(W[i], side, G[i], P[i], (tx, ty, tz))
                         locked = locked or c

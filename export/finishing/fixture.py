@@ -7,7 +7,7 @@ The fixture motion, on the body asset's skeleton, four steps of 16 frames:
   step 2 (transition 10): another pop and sway; the spine and arms move throughout;
   step 3 (transition 8): continues step 2 with no pop (an already continuous seam: left alone); from
   frame 40 the legs straighten and the body glides 12 cm on, so the planted feet's pins end out of the
-  legs' reach (the reach clamp, contacts.reachPin).
+  legs' reach (the reach clamp, contacts.reachPin, and the steps it starts, STEP_FRAMES: 3 in case "all").
 """
 
 from __future__ import annotations

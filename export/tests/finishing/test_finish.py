@@ -89,23 +89,35 @@ def test_foot_planted_while_the_body_skates_at_0_4_m_s_stops_sliding(body):
     assert reports[0]["locked_frames"] == 12 and reports[0]["foot_lock_cm"] > 21
 
 
-def test_pin_out_of_the_legs_reach_is_pulled_in_and_the_foot_stays_on_the_floor(body, monkeypatch):
-    """Nearly straight legs gliding at 0.3 m/s: the pins fall out of reach after a few frames. They are
-    pulled along (the foot slides) rather than straightening the leg, which lifted the foot off the floor."""
+def test_pin_out_of_the_legs_reach_makes_the_feet_step_in_turn(body, monkeypatch):
+    """Nearly straight legs gliding at 0.3 m/s (ACTOR's gliding walk): the pins fall out of reach after a
+    few frames. The feet then step, one at a time, instead of sliding along the floor (which the reach
+    clamp alone did) or staying pinned (which straightened the leg and lifted the foot off the floor)."""
     import export.finishing.finish as F
     rest, sole_y = body
     straight = pose(0.1)
     hs = standing_height(straight, rest, sole_y)
-    raw = motion(30, lambda t: straight, lambda t: [0.015 * t, 0.0, hs])
+    raw = motion(40, lambda t: straight, lambda t: [0.015 * t, 0.0, hs])
     out, reports = finish_motion(raw, rest, sole_y, [(0, 0)])
     h, P = soles(out, rest, sole_y)
-    assert np.max(np.abs(h.min(axis=1))) < 0.002  # the lowest sole stays on z = 0 in every frame
-    assert reports[0]["locked_frames"] == 30
+    assert np.max(np.abs(h.min(axis=1))) < 0.002  # a foot is on the floor in every frame: never both up
     assert np.linalg.norm(P[3, 7, :2] - P[0, 7, :2]) < 0.002  # pinned while the leg reaches
-    assert np.linalg.norm(P[-1, 7, :2] - P[0, 7, :2]) > 0.2  # then pulled along
-    monkeypatch.setattr(F, "LOCK_REACH", 1e6)  # without the clamp: the straightened leg lifts the foot
-    lifted, _ = finish_motion(raw, rest, sole_y, [(0, 0)])
-    assert soles(lifted, rest, sole_y)[0].min(axis=1).max() > 0.01
+    lifted = h[:, :2] > 0.01  # (T, 2) ankle soles off the floor
+    assert lifted.any(axis=0).all() and not (lifted[:, 0] & lifted[:, 1]).any()  # both feet step, in turn
+    assert h[:, :2].max() <= F.STEP_LIFT + 1e-3
+    assert reports[0]["foot_steps"] >= 4
+    on = h[:-1, :2] < 0.005
+    speed = np.linalg.norm(np.diff(P[:, [7, 8], :2], axis=0), axis=-1) * 20  # (T-1, 2) m/s
+    assert speed[on].mean() < 0.1  # on the floor the feet (nearly) stand still; the body glides at 0.3 m/s
+    assert P[-1, 7, 0] - P[0, 7, 0] > 0.3  # and they travel with the body
+    monkeypatch.setattr(F, "STEP_FRAMES", 0)  # no steps: the reach clamp drags the pins along the floor
+    slid, _ = finish_motion(raw, rest, sole_y, [(0, 0)])
+    h2, P2 = soles(slid, rest, sole_y)
+    on2 = h2[:-1, :2] < 0.005
+    assert (np.linalg.norm(np.diff(P2[:, [7, 8], :2], axis=0), axis=-1) * 20)[on2].mean() > 0.15
+    monkeypatch.setattr(F, "LOCK_REACH", 1e6)  # without the clamp either: the straightened leg lifts the foot
+    stuck, _ = finish_motion(raw, rest, sole_y, [(0, 0)])
+    assert soles(stuck, rest, sole_y)[0].min(axis=1).max() > 0.01
 
 
 def test_continuous_seam_is_left_alone(body):

@@ -20,6 +20,7 @@
  *   also stays within reach of the leg (LOCK_REACH x hip-knee + knee-ankle from the hip, `reachPin`):
  *   a pin out of reach straightens the leg and lifts the foot off the floor (measured on the bundled
  *   MACVAE: the lowest foot rose from 1.1 cm at step 2 to 2.1 cm at step 20 with the 30 cm leash alone).
+ *   A foot at full weight whose pin is out of reach steps to the generated ankle (STEP_FRAMES, STEP_LIFT).
  * Speeds are horizontal, central differences over neighbouring frames (one-sided at the ends of a
  * step; the frame before a step comes from the previous one), in m/s at `fps`.
  */
@@ -31,6 +32,15 @@ export const CONTACT_OFF_SPEED = 0.8;
 export const LOCK_LEASH = 0.3;
 /** A pin stays within this fraction of the leg's length (hip - knee - ankle) of the hip. */
 export const LOCK_REACH = 1.0;
+/**
+ * A fully locked foot whose pin leaves the leg's reach takes a step instead of sliding: over
+ * STEP_FRAMES frames the ankle moves from the pin to the generated ankle (smoothstep), lifted by
+ * STEP_LIFT * sin(pi u), and is planted there again; one foot at a time (while the other steps, `reachPin`
+ * pulls the pin along). (A reach-clamped pin slid at the body's drift
+ * speed: ACTOR's gliding walk kept a finished foot skate of 1.2-2.0 x real; with steps 0.5-1.0 x.)
+ */
+export const STEP_FRAMES = 4;
+export const STEP_LIFT = 0.04;
 
 export const LEFT_HIP = 1, RIGHT_HIP = 2, LEFT_KNEE = 4, RIGHT_KNEE = 5;
 export const LEFT_ANKLE = 7, RIGHT_ANKLE = 8, LEFT_BALL = 10, RIGHT_BALL = 11;
@@ -95,18 +105,28 @@ export function nextContact(inContact: boolean, soleHeight: number, speed: numbe
 }
 
 /**
+ * |pinned ankle - hip|^2 - r^2 for an ankle at (px, py, tz), r = LOCK_REACH x (hip-knee + knee-ankle)
+ * of foot `side` in P (joint positions before any IK): > 0 when the pin is out of the leg's reach.
+ */
+export function reachExcess(P: Float64Array, side: number, px: number, py: number, tz: number): number {
+  const h = 3 * (1 + side), k = 3 * (4 + side), a = 3 * (7 + side);
+  const r = LOCK_REACH * (Math.hypot(P[k] - P[h], P[k + 1] - P[h + 1], P[k + 2] - P[h + 2])
+    + Math.hypot(P[a] - P[k], P[a + 1] - P[k + 1], P[a + 2] - P[k + 2]));
+  const dx = px - P[h], dy = py - P[h + 1], dz = tz - P[h + 2];
+  return dx * dx + dy * dy + dz * dz - r * r;
+}
+
+/**
  * Keeps the pin of foot `side` (pin[o], pin[o + 1]: x, y) within reach of its leg: when the pinned
  * ankle (at height tz) is further than LOCK_REACH x (hip-knee + knee-ankle) from the hip, the pin
  * moves horizontally toward the generated ankle, just far enough (or all the way when even that is
  * out of reach). P: the frame's joint positions (kinematics.forwardKinematics, before any IK).
  */
 export function reachPin(pin: Float64Array, o: number, P: Float64Array, side: number, tz: number): void {
-  const h = 3 * (1 + side), k = 3 * (4 + side), a = 3 * (7 + side);
-  const r = LOCK_REACH * (Math.hypot(P[k] - P[h], P[k + 1] - P[h + 1], P[k + 2] - P[h + 2])
-    + Math.hypot(P[a] - P[k], P[a + 1] - P[k + 1], P[a + 2] - P[k + 2]));
-  const dx = pin[o] - P[h], dy = pin[o + 1] - P[h + 1], dz = tz - P[h + 2];
-  const c = dx * dx + dy * dy + dz * dz - r * r;
+  const h = 3 * (1 + side), a = 3 * (7 + side);
+  const c = reachExcess(P, side, pin[o], pin[o + 1], tz);
   if (c <= 0) return;
+  const dx = pin[o] - P[h], dy = pin[o + 1] - P[h + 1];
   const ex = P[a] - pin[o], ey = P[a + 1] - pin[o + 1];
   const e2 = ex * ex + ey * ey;
   const hb = dx * ex + dy * ey; // half the linear coefficient of |d + lambda e|^2 + dz^2 - r^2

@@ -28,7 +28,7 @@
 import { FRAME_DIM, TRANS_OFFSET } from '../frame';
 import { forwardKinematics } from '../kinematics';
 import { NUM_JOINTS, PARENTS, assertSmplhParents } from '../skeleton';
-import { FOOT_JOINTS, LOCK_LEASH, estimateGround, footSpeeds, nextContact, reachPin, soleOffsets } from './contacts';
+import { FOOT_JOINTS, LOCK_LEASH, STEP_FRAMES, STEP_LIFT, estimateGround, footSpeeds, nextContact, reachExcess, reachPin, soleOffsets } from './contacts';
 import { DECAY_SIZE, SEAM_CONTINUOUS_RATIO, SEAM_PARAMS_SIZE, applySeam, decayAt, seamFrames, seamParams, settleFrames, writeDecay } from './inertialize';
 import type { FinishOptions } from './options';
 import { solveLegIK } from './twoBoneIK';
@@ -73,6 +73,8 @@ export interface StepFinishReport {
   footLockCm: number;
   /** Frames with a locked foot (either). */
   lockedFrames: number;
+  /** Steps taken by a locked foot whose pin left the leg's reach (contacts.STEP_FRAMES). */
+  footSteps: number;
 }
 
 // State at a step start (float64 record): where each stage left off at the end of the step before.
@@ -83,11 +85,26 @@ const S_GROUND = S_TAIL_N + 1; // ground estimate (seamed space)
 const S_LIFT = S_GROUND + 1; // lift at frame s-1
 const S_LIFT_V = S_LIFT + 1; // lift velocity (per frame) at s-1
 const S_FEET = S_LIFT_V + 1; // seamed foot joint positions of frame s-1: 4 * 3
-const S_FOOT = S_FEET + 12; // per foot: contact, weight, pin x, pin y (4 each)
-const STATE = S_FOOT + 8;
+const S_FOOT = S_FEET + 12; // per foot: contact, weight, pin x, pin y, step frames left, step start x, y (FOOT_REC each)
+const FOOT_REC = 7;
+const STATE = S_FOOT + 2 * FOOT_REC;
 
 function smooth(w: number): number {
   return w * w * (3 - 2 * w);
+}
+
+/**
+ * One frame of a foot's step (st[b + 4] frames left, from st[b + 5], st[b + 6]): the ankle target into
+ * out[0..2]; on the step's last frame the foot is planted again under the generated ankle.
+ */
+function stepTarget(st: Float64Array, b: number, ax: number, ay: number, tzs: number, out: Float64Array): void {
+  const left = --st[b + 4];
+  const u = 1 - left / STEP_FRAMES;
+  const su = smooth(u);
+  out[0] = st[b + 5] + su * (ax - st[b + 5]);
+  out[1] = st[b + 6] + su * (ay - st[b + 6]);
+  out[2] = left > 0 ? tzs + STEP_LIFT * Math.sin(Math.PI * u) : tzs;
+  if (left === 0) { st[b] = 1; st[b + 1] = 1; st[b + 2] = ax; st[b + 3] = ay; }
 }
 
 export class MotionFinisher {
@@ -96,6 +113,7 @@ export class MotionFinisher {
   private readonly liftDecay = new Float64Array(DECAY_SIZE);
   private readonly G = new Float64Array(NUM_JOINTS * 9);
   private readonly P = new Float64Array(NUM_JOINTS * 3);
+  private readonly target = new Float64Array(3);
   private readonly fkRot = new Float64Array(NUM_JOINTS * 9);
   private readonly fkA = new Float64Array(NUM_JOINTS * 3);
   private readonly fkB = new Float64Array(NUM_JOINTS * 3);
@@ -194,7 +212,7 @@ export class MotionFinisher {
     const st = this.states, si = k * STATE, so = (k + 1) * STATE;
     const W = this.work, F = this.feet, V = this.speed, L = this.lift, G = this.G, P = this.P;
     const has = st[si + S_HAS] === 1;
-    const rep: StepFinishReport = { step: k, seamCm: 0, groundLiftCm: 0, plantedFrames: 0, footLockCm: 0, lockedFrames: 0 };
+    const rep: StepFinishReport = { step: k, seamCm: 0, groundLiftCm: 0, plantedFrames: 0, footLockCm: 0, lockedFrames: 0, footSteps: 0 };
     for (let i = 0; i < n * FRAME_DIM; i++) W[i] = frames[s * FRAME_DIM + i];
     const N = seamFrames(steps[k].transLen, n);
 
@@ -257,15 +275,23 @@ export class MotionFinisher {
     rep.groundLiftCm = L[n - 1] * 100;
 
     // 3. feet
-    for (let q = 0; q < 8; q++) st[so + S_FOOT + q] = has ? st[si + S_FOOT + q] : 0;
+    for (let q = 0; q < 2 * FOOT_REC; q++) st[so + S_FOOT + q] = has ? st[si + S_FOOT + q] : 0;
+    const T3 = this.target;
     if (opt.feet) {
       for (let i = 0; i < n; i++) {
         const fo = i * FRAME_DIM;
         forwardKinematics(this.skel, W, fo, G, P);
         let locked = false;
         for (let side = 0; side < 2; side++) {
-          const b = so + S_FOOT + 4 * side, a3 = 3 * (7 + side);
+          const b = so + S_FOOT + FOOT_REC * side, a3 = 3 * (7 + side);
           const ax = P[a3], ay = P[a3 + 1], az = P[a3 + 2];
+          const tzs = Math.max(az, this.sole[side]); // sole[side]: the ankle's height with its sole on z = 0
+          if (st[b + 4] > 0) { // stepping: from the old pin toward the generated ankle, lifted
+            stepTarget(st, b, ax, ay, tzs, T3);
+            rep.footLockCm = Math.max(rep.footLockCm, 100 * Math.hypot(T3[0] - ax, T3[1] - ay, T3[2] - az));
+            solveLegIK(W, fo, side as 0 | 1, G, P, T3[0], T3[1], T3[2]);
+            continue;
+          }
           const prev = st[b] === 1;
           const c = nextContact(prev, az - this.sole[side], V[i * 4 + side]);
           if (c && prev) {
@@ -282,11 +308,20 @@ export class MotionFinisher {
           w = c ? Math.min(1, w + 1 / FOOT_BLEND_IN) : Math.max(0, w - 1 / FOOT_BLEND_OUT);
           st[b] = c ? 1 : 0;
           st[b + 1] = w;
+          if (STEP_FRAMES > 0 && c && w >= 1 && st[so + S_FOOT + FOOT_REC * (1 - side) + 4] === 0 && reachExcess(P, side, st[b + 2], st[b + 3], tzs) > 0) {
+            // out of reach, and the other foot is not stepping: a step starts on this frame
+            st[b + 4] = STEP_FRAMES; st[b + 5] = st[b + 2]; st[b + 6] = st[b + 3];
+            stepTarget(st, b, ax, ay, tzs, T3);
+            rep.footLockCm = Math.max(rep.footLockCm, 100 * Math.hypot(T3[0] - ax, T3[1] - ay, T3[2] - az));
+            solveLegIK(W, fo, side as 0 | 1, G, P, T3[0], T3[1], T3[2]);
+            rep.footSteps++;
+            continue;
+          }
           if (w > 0) {
-            reachPin(st, b + 2, P, side, Math.max(az, this.sole[side]));
+            reachPin(st, b + 2, P, side, tzs);
             const sw = smooth(w);
             const tx = ax + sw * (st[b + 2] - ax), ty = ay + sw * (st[b + 3] - ay);
-            const tz = az + sw * (Math.max(az, this.sole[side]) - az); // sole[side]: the ankle's height with its sole on z = 0
+            const tz = az + sw * (tzs - az);
             rep.footLockCm = Math.max(rep.footLockCm, 100 * Math.hypot(tx - ax, ty - ay, tz - az));
             solveLegIK(W, fo, side as 0 | 1, G, P, tx, ty, tz);
             if (c) locked = true;

@@ -3,6 +3,7 @@ import { FRAME_DIM, TRANS_OFFSET } from '../../../src/core/frame';
 import { decayAt, seamFrames, writeDecay, DECAY_SIZE } from '../../../src/core/finish/inertialize';
 import { forwardKinematics } from '../../../src/core/kinematics';
 import { solveLegIK } from '../../../src/core/finish/twoBoneIK';
+import { STEP_LIFT } from '../../../src/core/finish/contacts';
 import { MotionFinisher, finishMotion, stepsOf, type FinishStep } from '../../../src/core/finish/finishMotion';
 import { FINISH_BODY, SKEL, joints, lowestSole, motion, pose, rootZ, standingHeight } from './finishMotions';
 
@@ -171,20 +172,40 @@ describe('finishMotion on constructed motions', () => {
     expect(reports[0].footLockCm).toBeGreaterThan(21);
   });
 
-  it('a pin out of the leg\'s reach is pulled along and the foot stays on the floor', () => {
-    // nearly straight legs gliding at 0.3 m/s: a pin held where the contact began would be out of
-    // reach after a few frames, and the straightened leg would lift the foot off the floor
+  it('a pin out of the leg\'s reach makes the feet step in turn instead of sliding', () => {
+    // nearly straight legs gliding at 0.3 m/s (ACTOR's gliding walk): a pin held where the contact began
+    // is out of reach after a few frames; a pin dragged along slides on the floor at the body's speed
     const straight = pose(0.1);
     const hs = standingHeight(straight);
-    const T = 30;
+    const T = 40;
     const raw = motion(T, () => straight, (t) => [0.015 * t, 0, hs]);
     const { frames, reports } = finishMotion(raw, FINISH_BODY, [{ start: 0, transLen: 0 }], ALL);
     const pos = joints(frames);
-    for (let t = 0; t < T; t++) expect(Math.abs(lowestSole(pos, t))).toBeLessThan(0.002);
-    expect(reports[0].lockedFrames).toBe(T);
+    const sole = (t: number, a: number) => pos[t * 156 + 3 * a + 2] - (SKEL.restJoints[3 * a + 1] - FINISH_BODY.soleY);
     const a = 3 * 7;
     expect(Math.hypot(pos[3 * 156 + a] - pos[a], pos[3 * 156 + a + 1] - pos[a + 1])).toBeLessThan(0.002); // pinned while in reach
-    expect(Math.hypot(pos[(T - 1) * 156 + a] - pos[a], pos[(T - 1) * 156 + a + 1] - pos[a + 1])).toBeGreaterThan(0.2); // then pulled along
+    const up = [0, 0];
+    let onSpeed = 0, onCount = 0, maxLift = 0;
+    for (let t = 0; t < T; t++) {
+      expect(Math.abs(lowestSole(pos, t))).toBeLessThan(0.002); // a foot on the floor in every frame
+      const l = sole(t, 7), r = sole(t, 8);
+      expect(l > 0.01 && r > 0.01).toBe(false); // never both feet up
+      if (l > 0.01) up[0]++;
+      if (r > 0.01) up[1]++;
+      maxLift = Math.max(maxLift, l, r);
+      for (const j of [7, 8]) {
+        if (t + 1 < T && sole(t, j) < 0.005) {
+          onSpeed += 20 * Math.hypot(pos[(t + 1) * 156 + 3 * j] - pos[t * 156 + 3 * j], pos[(t + 1) * 156 + 3 * j + 1] - pos[t * 156 + 3 * j + 1]);
+          onCount++;
+        }
+      }
+    }
+    expect(up[0]).toBeGreaterThan(0); // both feet step
+    expect(up[1]).toBeGreaterThan(0);
+    expect(maxLift).toBeLessThanOrEqual(STEP_LIFT + 1e-3);
+    expect(onSpeed / onCount).toBeLessThan(0.1); // on the floor the feet (nearly) stand still
+    expect(pos[(T - 1) * 156 + a] - pos[a]).toBeGreaterThan(0.3); // and they travel with the body
+    expect(reports[0].footSteps).toBeGreaterThanOrEqual(4);
   });
 
   it('an already continuous seam (an interpolated stop after a walk) is left alone', () => {

@@ -29,7 +29,7 @@ describe('finish options', () => {
   });
 
   it('describes what changed above the thresholds', () => {
-    const r = { step: 3, seamCm: 3.24, groundLiftCm: 0.2, plantedFrames: 20, footLockCm: 2.31, lockedFrames: 30 };
+    const r = { step: 3, seamCm: 3.24, groundLiftCm: 0.2, plantedFrames: 20, footLockCm: 2.31, lockedFrames: 30, footSteps: 0 };
     expect(describeReport(r)).toEqual(['seam smoothed: 3.2 cm', 'feet held: up to 2.3 cm']);
     expect(describeReport({ ...r, seamCm: 0.5, footLockCm: 0.1 })).toEqual([]);
     expect(describeReport({ ...r, groundLiftCm: -1.26 })).toContain('lowered onto the floor: 1.3 cm');

@@ -15,7 +15,7 @@ const d = JSON.parse(fs.readFileSync(F, 'utf8')) as { rest_joints: number[][]; s
 const body = { restJoints: Float32Array.from(d.rest_joints.flat()), soleY: d.sole_y };
 const frames = Float32Array.from(d.frames.flat());
 const steps: FinishStep[] = d.steps.map(([start, transLen]) => ({ start, transLen }));
-const KEYS: [string, string][] = [['seam_cm', 'seamCm'], ['ground_lift_cm', 'groundLiftCm'], ['planted_frames', 'plantedFrames'], ['foot_lock_cm', 'footLockCm'], ['locked_frames', 'lockedFrames']];
+const KEYS: [string, string][] = [['seam_cm', 'seamCm'], ['ground_lift_cm', 'groundLiftCm'], ['planted_frames', 'plantedFrames'], ['foot_lock_cm', 'footLockCm'], ['locked_frames', 'lockedFrames'], ['foot_steps', 'footSteps']];
 
 describe('finishing parity with Python (tests/fixtures/finish.json)', () => {
   it('holds a constructed motion of 4 steps', () => {
