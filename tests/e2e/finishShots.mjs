@@ -6,6 +6,8 @@
  *                          generated (top) and finished (bottom), camera fixed on that seam
  *   finish-foot.png        a planted foot: 3 frames 0.4 s apart overlaid, as generated (top: the foot
  *                          slides) and finished (bottom: it stays), camera at floor level
+ *   finish-step.png        a foot step (a pinned foot out of the leg's reach): six frames 0.1 s apart,
+ *                          as generated (the foot slides) and finished (it lifts and steps)
  *   finish-filmstrip.png   one frame of every step (mid-action), finishing on, camera low at the side
  *   finish-filmstrip-raw.png  the same frames as generated (the body sinks into the floor)
  * Run: node tests/e2e/finishShots.mjs [outDir]   (default reports/screens)
@@ -149,7 +151,28 @@ try {
     write('finish-foot.png', await compose(footRows, 640, 320, `Planted ${best.a === 7 ? 'left' : 'right'} foot in step ${step + 1} (${info.labels[step]}): generated ankle slides ${(100 * best.slide).toFixed(1)} cm in 0.4 s, finished stays`));
   }
 
-  // 3. filmstrips: mid-action frame of every step, camera low at the side, on the pelvis
+  // 3. a foot step: the step whose feet finishing made step most (a pin out of the leg's reach), six
+  // frames around the first lift, as generated (the foot slides) and finished (it lifts and steps)
+  let ks = 0;
+  for (let i = 1; i < STEPS; i++) if (info.reports[i].footSteps > info.reports[ks].footSteps) ks = i;
+  let lift = null;
+  for (let t = info.spans[ks].start; t < info.spans[ks].end && !lift; t++) {
+    for (const a of [7, 8]) if (zup(P.fin, t, a)[2] - zup(P.raw, t, a)[2] > 0.025) { lift = { t, a }; break; }
+  }
+  if (info.reports[ks].footSteps > 0 && lift) {
+    const t0 = Math.max(0, lift.t - 4);
+    const ankle = three(zup(P.fin, lift.t, lift.a));
+    const stepRows = [];
+    for (const g of [true, false]) {
+      await setMode(g);
+      const row = [];
+      for (let d = 0; d < 12; d += 2) row.push({ label: `${g ? 'generated' : 'finished'} ${t0 + d}`, imgs: [await shoot(t0 + d, [ankle[0], 0.3, ankle[2]], [2.2, 0.05, 0.8], [200, 300])] });
+      stepRows.push(row);
+    }
+    write('finish-step.png', await compose(stepRows, 200, 300, `Step ${ks + 1} (${info.labels[ks]}): ${info.reports[ks].footSteps} foot steps where a planted foot left the leg's reach; frames ${t0}-${t0 + 10}`));
+  }
+
+  // 4. filmstrips: mid-action frame of every step, camera low at the side, on the pelvis
   for (const g of [false, true]) {
     await setMode(g);
     const rows = [];
