@@ -26,7 +26,9 @@ import { assemble } from './core/multiact';
 import type { BackendPreference } from './worker/protocol';
 import { FileDrop } from './viewer/FileDrop';
 import { PlayerControls } from './viewer/PlayerControls';
-import { Viewer } from './viewer/Viewer';
+import { CameraControls } from './viewer/CameraControls';
+import { RenderStats } from './viewer/RenderStats';
+import { Viewer, type CameraView } from './viewer/Viewer';
 import { earlyWorker } from './earlyWorker';
 import { MenuToggle } from './app/MenuToggle';
 import { wireSkipLinks } from './app/skipLinks';
@@ -58,6 +60,9 @@ const status = new StatusLine(byId('gen-status'));
 const viewer = new Viewer(stage, { fps: FPS, loop: true, follow: true, autoplay: true });
 performance.mark('main:viewer');
 const controls = new PlayerControls(byId('controls'), viewer);
+const camera = new CameraControls(stage, viewer);
+/** The drawing rate, and "Software rendering" where WebGL has no GPU (SwiftShader). */
+const renderStats = new RenderStats(stage, viewer);
 
 /** A viewer-level message (textContent only: file names and messages are never parsed as HTML). */
 function setStatus(topic: 'page' | 'body' | 'file', text: string, kind: 'info' | 'error' = 'info'): void {
@@ -139,7 +144,7 @@ async function start(): Promise<void> {
 
 const els = {
   stage, palette: byId('palette'), timeline: byId('timeline'), inspector: byId('inspector'),
-  toolbar: byId('toolbar'), status: byId('gen-status'), now: byId('now'),
+  toolbar: byId('toolbar'), status: byId('gen-status'), now: byId('now'), notes: byId('timeline-notes'),
 };
 let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, status, source: choice.then((c) => c.source), worker: earlyWorker, demo });
 
@@ -201,7 +206,8 @@ let appReady = app.start().then(afterStart);
 viewer.holdDrawing(app.generatorUnderway, 1000);
 // Nothing to generate (empty timeline) or the bundle failed: full viewer quality now. Otherwise the
 // viewer adds it itself once the first generated frame is on screen.
-void appReady.then(() => { if (!app.loop || app.timeline.segments.length === 0) viewer.enhance(); });
+// (It waits for a first frame on screen, and with software WebGL it waits for the user: RenderStats.)
+void appReady.then(() => { if (!app.loop || app.timeline.segments.length === 0) viewer.requestEnhance(); });
 void choice.then((c) => {
   if (c.problems.length) setStatus('page', `${c.problems.join('; ')}.`, 'error');
   if (embed) return;
@@ -232,7 +238,11 @@ declare global {
       shareUrl(): string;
       bodyScreenBox(): { x: number; y: number; width: number; height: number } | null;
       setBodyVisible(visible: boolean): void;
-      view(dir: 'front' | 'side' | 'three-quarter'): void;
+      view(dir: CameraView): void;
+      /** The camera's position and orbit target (three.js coordinates, Y up). */
+      camera(): { position: number[]; target: number[] };
+      /** The WebGL renderer's name, whether it is software, and the last second's drawing rate. */
+      rendering(): { renderer: string; software: boolean; fps: number };
       bodyVertices(): number;
       bodyName(): string;
       modelId(): string | null;
@@ -270,6 +280,8 @@ window.__multiact = {
   bodyScreenBox: () => viewer.bodyScreenBox(),
   setBodyVisible: (v) => { viewer.bodyVisible = v; },
   view: (dir) => viewer.view(dir),
+  camera: () => ({ position: viewer.rig.camera.position.toArray(), target: viewer.rig.controls.target.toArray() }),
+  rendering: () => ({ ...viewer.rendererInfo, fps: renderStats.fps }),
   bodyVertices: () => (viewer.body ? viewer.body.positions.length / 3 : 0),
   bodyName: () => viewer.body?.name ?? '',
   modelId: () => app.manifest?.id ?? null,
@@ -281,4 +293,4 @@ window.__multiact = {
   smplhReference: (h) => Array.from(referenceSkeleton(h)),
 };
 
-if (import.meta.hot) import.meta.hot.dispose(() => { drop.dispose(); controls.dispose(); viewer.dispose(); app.client?.dispose(); });
+if (import.meta.hot) import.meta.hot.dispose(() => { drop.dispose(); controls.dispose(); camera.dispose(); renderStats.dispose(); viewer.dispose(); app.client?.dispose(); });

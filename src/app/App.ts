@@ -43,6 +43,8 @@ export interface AppElements {
   toolbar: HTMLElement;
   status: HTMLElement;
   now: HTMLElement;
+  /** Under the strip, outside its scroller (the "?" legend, the model note); default: none. */
+  notes?: HTMLElement;
 }
 
 export interface AppOptions {
@@ -91,6 +93,12 @@ export class App {
   history: History = emptyHistory();
   readonly states = new Map<string, SegmentState>();
   selection: string | null = null;
+  /**
+   * Playback loops over the selected chip's frames (its transition included). View state, like
+   * Follow or the speed: not in the timeline, its history or the share link; off once no chip is
+   * selected.
+   */
+  private loopChip = false;
   /** A narrow screen shows the inspector as a bottom sheet: open when a chip was picked on the timeline (not when one was just added). */
   private sheetOpen = false;
   alternatives: Alternatives | null = null;
@@ -184,7 +192,7 @@ export class App {
     this.viewport = null;
     this.loop = null;
     this.manifest = null;
-    for (const e of [this.els.palette, this.els.timeline, this.els.inspector, this.els.toolbar]) e.replaceChildren();
+    for (const e of [this.els.palette, this.els.timeline, this.els.inspector, this.els.toolbar, this.els.notes]) e?.replaceChildren();
     this.status.expire('model', 'timeline', 'action');
     this.els.now.textContent = '';
   }
@@ -297,7 +305,7 @@ export class App {
       },
     });
     this.viewport = new TimelineViewport(els.timeline, { zoomed: () => this.render() });
-    this.view = new TimelineView(els.timeline, m, {
+    this.view = new TimelineView(els.timeline, els.notes ?? els.timeline, m, {
       edit: (e) => this.edit(e),
       select: (id, openSheet = true) => {
         if (id === this.selection && (!openSheet || this.sheetOpen)) return;
@@ -313,7 +321,7 @@ export class App {
       const p = this.win.document.createElement('p');
       p.className = 'model-note';
       p.textContent = note;
-      els.timeline.append(p);
+      (els.notes ?? els.timeline).append(p);
     }
     this.inspector = new Inspector(els.inspector, m, {
       edit: (e) => this.edit(e),
@@ -328,6 +336,7 @@ export class App {
         this.render();
         if (id) this.view?.focusChip(id, false); // (back where the keyboard was; the chip stays unselected)
       },
+      loopChip: (on) => this.setLoopChip(on),
     });
     this.toolbar = new Toolbar(els.toolbar, this.opts.embed, {
       undo: () => this.undo(),
@@ -637,6 +646,14 @@ export class App {
     const mod = ev.ctrlKey || ev.metaKey;
     if (mod && (ev.key === 'z' || ev.key === 'Z')) { ev.preventDefault(); if (ev.shiftKey) this.redo(); else this.undo(); }
     else if (mod && (ev.key === 'y' || ev.key === 'Y')) { ev.preventDefault(); this.redo(); }
+    else if (!mod && !ev.altKey && (ev.key === 'l' || ev.key === 'L') && this.selection) { ev.preventDefault(); this.setLoopChip(!this.loopChip); }
+  }
+
+  /** Loop playback over the selected chip (on) or the whole motion (off); starts playing it. */
+  setLoopChip(on: boolean): void {
+    this.loopChip = on && this.selection !== null;
+    this.render();
+    if (this.loopChip) this.viewer.play();
   }
 
   private onFrame(frame: number): void {
@@ -747,6 +764,12 @@ export class App {
     this.inspector?.showAlternatives(a && a.segmentId === seg?.id ? a.results?.map((r) => r.seed) ?? null : null,
       a !== null && a.results === null, a?.previewing ?? null);
     this.toolbar?.update(canUndo(this.history), canRedo(this.history), this.timeline.segments.length > 0);
+    // the selected chip's loop: its range follows the chip through edits; no selection ends it
+    if (!seg) this.loopChip = false;
+    const span = this.loopChip ? this.spans[i] : undefined;
+    if (span) this.viewer.player.setRange(span.start, span.end); else this.viewer.player.setRange(null);
+    this.inspector?.showLoop(this.loopChip);
+    this.view.root.classList.toggle('looping-chip', this.loopChip);
     this.onFrame(this.viewer.frame);
   }
 }

@@ -18,6 +18,8 @@ export interface InspectorEvents {
   keepAlternative(k: number): void;
   /** Close the panel (deselect the chip). */
   close(): void;
+  /** Loop playback over the selected chip's frames (on) or the whole motion (off). */
+  loopChip(on: boolean): void;
 }
 
 export class Inspector {
@@ -28,6 +30,7 @@ export class Inspector {
   private readonly duration: HTMLInputElement;
   private readonly transition: HTMLInputElement;
   private readonly transDefault: HTMLInputElement;
+  private readonly loop: HTMLInputElement;
   private readonly seed: HTMLElement;
   private readonly alts: HTMLElement;
   private readonly finish: HTMLElement;
@@ -63,6 +66,12 @@ export class Inspector {
     this.transDefault.type = 'checkbox';
     const defLabel = el('label', 'insp-check');
     defLabel.append(this.transDefault, doc.createTextNode(' default'));
+    this.loop = el('input', 'insp-loop');
+    this.loop.type = 'checkbox';
+    const loopLabel = el('label', 'insp-check insp-loop-label');
+    loopLabel.title = 'Play this chip over and over, its transition included (L); the share link does not keep it';
+    loopLabel.append(this.loop, doc.createTextNode(' Loop this chip'));
+    this.loop.addEventListener('change', () => this.events.loopChip(this.loop.checked));
     this.seed = el('code', 'insp-seed');
     const row = el('div', 'insp-row');
     const button = (cls: string, text: string, title: string) => {
@@ -90,7 +99,7 @@ export class Inspector {
     transWrap.append(this.transition, defLabel);
     const durWrap = el('span', 'insp-inline');
     durWrap.append(this.buttons.shorter, this.duration, this.buttons.longer);
-    this.root.append(head, this.note);
+    this.root.append(head, this.note, loopLabel);
     if (m.styles.length > 1) this.root.append(field('Style', this.style));
     this.root.append(field('Action (s)', durWrap), field('Transition (s)', transWrap), field('Seed', this.seed), row, this.alts, this.finish);
     this.help = el('div', 'insp-help');
@@ -101,7 +110,8 @@ export class Inspector {
     const keys = el('ul', 'insp-keys');
     for (const line of [
       'Enter on an action: add it', 'Left / Right: select chip', 'Alt + Left / Right: move chip',
-      '+ / \u2212: longer / shorter', 'Delete: remove', 'Ctrl+Z / Ctrl+Shift+Z: undo / redo', 'Space: play / pause',
+      '+ / \u2212: longer / shorter', 'Delete: remove', 'L: loop the selected chip', 'Ctrl+Z / Ctrl+Shift+Z: undo / redo',
+      'Space: play / pause', 'Left / Right on the view: previous / next frame', '0 / 1 / 3 / 7: camera reset / front / side / top',
     ]) { const li = el('li', ''); li.textContent = line; keys.append(li); }
     this.help.append(h, p, keys);
     container.append(this.help, this.root);
@@ -192,6 +202,9 @@ export class Inspector {
     this.seed.textContent = String(seg.seed);
     this.buttons.alternatives.disabled = state !== 'ready' && state !== 'error';
   }
+
+  /** Whether playback loops over the selected chip (the checkbox follows the app's state). */
+  showLoop(on: boolean): void { this.loop.checked = on; }
 
   /** What clean-up (motion finishing) did to the selected step, as text ('' for nothing to say). */
   showFinish(text: string): void {

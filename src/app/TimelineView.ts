@@ -68,7 +68,8 @@ export class TimelineView {
   private drag: Drag | null = null;
   private readonly doc: Document;
 
-  constructor(container: HTMLElement, private m: Manifest, private events: TimelineViewEvents) {
+  /** `notes`: where the legend goes (outside the strip's scroller, so that it stays in view). */
+  constructor(container: HTMLElement, notes: HTMLElement, private m: Manifest, private events: TimelineViewEvents) {
     this.doc = container.ownerDocument;
     this.root = this.el('div', 'timeline');
     this.track = this.el('div', 'timeline-track');
@@ -85,8 +86,9 @@ export class TimelineView {
     this.track.append(this.empty, this.marker);
     this.legend = this.el('p', 'timeline-legend');
     this.legend.hidden = true;
-    this.root.append(this.track, this.legend);
+    this.root.append(this.track);
     container.append(this.root);
+    if (notes === container) this.root.append(this.legend); else notes.append(this.legend);
     const win = this.doc.defaultView!;
     win.addEventListener('pointermove', (ev) => this.onMove(ev));
     win.addEventListener('pointerup', (ev) => this.onUp(ev, false));

@@ -43,13 +43,18 @@ export class CameraRig {
     this.controls.update();
   }
 
-  /** View from a named direction, for screenshots: 'front' looks at the face (+Z side), 'side' from +X. */
-  view(dir: 'front' | 'side' | 'three-quarter', height: number): void {
+  /**
+   * View from a named direction: 'front' looks at the face (+Z side), 'side' from +X (the body's
+   * left), 'top' straight down (as far as the orbit allows: its pole is kept just off the vertical,
+   * the face toward the screen's bottom), 'three-quarter' the framing of frame().
+   */
+  view(dir: 'front' | 'side' | 'top' | 'three-quarter', height: number): void {
     const t = this.controls.target;
     const dist = Math.max(height, 0.5) * 2.5;
     const h = this.targetHeight + height * 0.05;
     if (dir === 'front') this.camera.position.set(t.x, h, t.z + dist);
     else if (dir === 'side') this.camera.position.set(t.x + dist, h, t.z);
+    else if (dir === 'top') this.camera.position.set(t.x, t.y + dist * 1.2, t.z + dist * 1e-3);
     else this.camera.position.set(t.x + dist * 0.34, this.targetHeight + height * 0.18, t.z + dist * 0.94);
     this.camera.lookAt(t);
     this.controls.update();

@@ -12,6 +12,11 @@ import { validateFrames } from './validateFrames';
  * End of motion: with `loop` on, time wraps to frame 0. With `loop` off the player holds the last
  * frame and stays "playing" (`atEnd` is true, 'ended' fires once); frames appended later resume it, so
  * a motion that grows while it is watched plays on. `play()` at the end restarts from frame 0.
+ *
+ * A loop range (setRange, e.g. the selected chip's frames) keeps playback inside [start, end): at
+ * `end` it wraps to `start` whatever `loop` says, and playing from outside it jumps to `start`. Frames
+ * of the range not generated yet are left out (the range ends at the last frame there is); a range
+ * that starts past the last frame is ignored until its frames arrive.
  */
 export type PlayerEvent = 'frame' | 'play' | 'pause' | 'ended' | 'motion' | 'append';
 
@@ -32,6 +37,9 @@ export class MotionPlayer {
   private endedSent = false;
   private lastFrame = -1;
   private rate = 1;
+  /** Loop range [start, end) in frames; end <= start: none. */
+  private rangeStart = 0;
+  private rangeEnd = 0;
   loop: boolean;
   private readonly listeners = new Map<PlayerEvent, Set<Listener>>();
   private readonly detail: FrameEventDetail = { frame: 0, time: 0, numFrames: 0 };
@@ -53,7 +61,28 @@ export class MotionPlayer {
   get frame(): number { return Math.floor(this.pos + EPS); }
   get time(): number { return this.pos / this.fps; }
   get duration(): number { return this.count / this.fps; }
-  get atEnd(): boolean { return this.count > 0 && !this.loop && this.pos >= this.count - 1; }
+  get atEnd(): boolean { return this.count > 0 && !this.loop && !this.ranged && this.pos >= this.count - 1; }
+
+  /** The loop range as [start, end), or null when there is none. */
+  get range(): readonly [number, number] | null { return this.rangeEnd > this.rangeStart ? [this.rangeStart, this.rangeEnd] : null; }
+
+  /** Whether a loop range holds playback now (set, and its first frame exists). */
+  private get ranged(): boolean { return this.rangeEnd > this.rangeStart && this.rangeStart < this.count; }
+
+  /**
+   * Loop over frames [start, end) (integers, start < end), or none (null). A shown frame outside the
+   * new range moves to its start. Setting the range it already has changes nothing.
+   */
+  setRange(start: number | null, end = 0): void {
+    if (start === null) { this.rangeStart = this.rangeEnd = 0; return; }
+    if (!Number.isInteger(start) || !Number.isInteger(end) || start < 0 || end <= start) {
+      throw new RangeError(`MotionPlayer.setRange: need integers 0 <= start < end, got [${start}, ${end})`);
+    }
+    if (start === this.rangeStart && end === this.rangeEnd) return;
+    this.rangeStart = start;
+    this.rangeEnd = end;
+    if (this.ranged && (this.frame < start || this.frame >= Math.min(end, this.count))) this.seek(start);
+  }
 
   get speed(): number { return this.rate; }
   set speed(v: number) {
@@ -154,7 +183,10 @@ export class MotionPlayer {
     this.pause();
     if (this.count === 0) return;
     let f = this.frame + delta;
-    if (this.loop) f = ((f % this.count) + this.count) % this.count;
+    if (this.ranged) {
+      const a = this.rangeStart, len = Math.min(this.rangeEnd, this.count) - a;
+      f = a + ((((f - a) % len) + len) % len);
+    } else if (this.loop) f = ((f % this.count) + this.count) % this.count;
     this.seek(f);
   }
 
@@ -164,7 +196,13 @@ export class MotionPlayer {
     if (!this.isPlaying || this.count === 0) return;
     const last = this.count - 1;
     let p = this.pos + dt * this.fps * this.rate;
-    if (this.loop) {
+    if (this.ranged) {
+      const a = this.rangeStart, end = Math.min(this.rangeEnd, this.count);
+      // from outside the range (a seek away from it): to its start; at its end, wrap (frame end-1 is
+      // shown for one frame period first, as at a loop's end)
+      if (this.pos < a || this.pos >= end) p = a;
+      else if (p >= end) { p = a + (p - end); if (p >= end) p = a; }
+    } else if (this.loop) {
       // Frame `last` is shown for one frame period before wrapping to 0.
       if (p >= this.count) p %= this.count;
     } else if (p >= last) {
@@ -183,7 +221,7 @@ export class MotionPlayer {
     const i0 = Math.floor(this.pos + EPS);
     let i1 = i0 + 1;
     let t = Math.max(0, this.pos - i0);
-    if (i1 >= this.count) { i1 = i0; t = 0; }
+    if (i1 >= this.count || (this.ranged && i1 >= this.rangeEnd)) { i1 = i0; t = 0; }
     out[0] = i0; out[1] = i1; out[2] = t;
   }
 

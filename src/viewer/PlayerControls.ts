@@ -1,8 +1,8 @@
 import type { Viewer } from './Viewer';
 
 /**
- * Playback controls for a Viewer: play/pause, scrub bar, time readout (the frame in its tooltip), loop, speed, camera
- * follow; keyboard: Space play/pause, Left/Right step one frame (Shift: 10), Home/End.
+ * Playback controls for a Viewer: play/pause, previous / next frame, scrub bar, time readout (the frame in its
+ * tooltip), loop, speed, camera follow; keyboard: Space play/pause, Left/Right step one frame (Shift: 10), Home/End.
  * Builds its own DOM inside `container`; `dispose()` removes it and every listener.
  */
 export interface PlayerControlsOptions {
@@ -15,6 +15,8 @@ export class PlayerControls {
   readonly root: HTMLDivElement;
   private readonly viewer: Viewer;
   private readonly playBtn: HTMLButtonElement;
+  private readonly prevBtn: HTMLButtonElement;
+  private readonly nextBtn: HTMLButtonElement;
   private readonly scrub: HTMLInputElement;
   private readonly readout: HTMLOutputElement;
   private readonly loopBox: HTMLInputElement;
@@ -35,6 +37,10 @@ export class PlayerControls {
     };
     this.root = el('div', 'player-controls', { role: 'group', 'aria-label': 'Playback' });
     this.playBtn = el('button', 'pc-play', { type: 'button', 'aria-label': 'Play', title: 'Play / pause (Space)' });
+    this.prevBtn = el('button', 'pc-step pc-prev', { type: 'button', 'aria-label': 'Previous frame', title: 'Previous frame (\u2190; Shift: 10)' });
+    this.prevBtn.textContent = '\u25c0|';
+    this.nextBtn = el('button', 'pc-step pc-next', { type: 'button', 'aria-label': 'Next frame', title: 'Next frame (\u2192; Shift: 10)' });
+    this.nextBtn.textContent = '|\u25b6';
     this.scrub = el('input', 'pc-scrub', { type: 'range', min: '0', max: '0', step: '1', value: '0', 'aria-label': 'Frame' });
     this.readout = el('output', 'pc-readout', { 'aria-live': 'off' });
     const loopLabel = el('label', 'pc-toggle');
@@ -51,7 +57,7 @@ export class PlayerControls {
     const followLabel = el('label', 'pc-toggle');
     this.followBox = el('input', 'pc-follow', { type: 'checkbox' });
     followLabel.append(this.followBox, doc.createTextNode(' Follow'));
-    this.root.append(this.playBtn, this.scrub, this.readout, loopLabel, speedLabel, followLabel);
+    this.root.append(this.playBtn, this.prevBtn, this.nextBtn, this.scrub, this.readout, loopLabel, speedLabel, followLabel);
     container.append(this.root);
 
     this.loopBox.checked = viewer.loop;
@@ -60,6 +66,8 @@ export class PlayerControls {
     if (this.speedSel.selectedIndex < 0) this.speedSel.value = '1';
 
     this.listen(this.playBtn, 'click', () => viewer.toggle());
+    this.listen(this.prevBtn, 'click', (e) => viewer.step((e as MouseEvent).shiftKey ? -10 : -1));
+    this.listen(this.nextBtn, 'click', (e) => viewer.step((e as MouseEvent).shiftKey ? 10 : 1));
     this.listen(this.scrub, 'pointerdown', () => { this.resumeAfterScrub = viewer.playing; viewer.pause(); });
     this.listen(this.scrub, 'input', () => viewer.seek(Number(this.scrub.value)));
     this.listen(this.scrub, 'change', () => { if (this.resumeAfterScrub) viewer.play(); this.resumeAfterScrub = false; });
@@ -82,6 +90,8 @@ export class PlayerControls {
     this.playBtn.textContent = playing ? '\u275a\u275a' : '\u25b6';
     this.playBtn.setAttribute('aria-label', playing ? 'Pause' : 'Play');
     this.playBtn.disabled = n === 0;
+    this.prevBtn.disabled = n === 0;
+    this.nextBtn.disabled = n === 0;
     this.scrub.disabled = n === 0;
     const max = String(Math.max(0, n - 1));
     if (this.scrub.max !== max) this.scrub.max = max;

@@ -36,12 +36,37 @@ export interface ViewerOptions {
    */
   progressive?: boolean;
   enhanceAfterMs?: number;
+  /**
+   * With software WebGL (rendererInfo.software), whether the viewer enhances by itself as above.
+   * Default false: there, the full-quality programs took the GPU process 17 to 25 s to build (the
+   * page froze for as long, measured by bench/emptyFirstFrame.mjs), so the view stays cheap until
+   * enhance() is called (the page's "Full quality" button, RenderStats).
+   */
+  autoEnhanceSoftware?: boolean;
 }
 
 /** The pixel ratio of the progressive first frames, as a fraction of full quality's. */
 const PROGRESSIVE_PIXEL_SCALE = 0.5;
 
 export type ViewerEvent = PlayerEvent;
+/** The named camera views (CameraRig.view). */
+export type CameraView = 'front' | 'side' | 'top' | 'three-quarter';
+
+/** What draws the view: the WebGL renderer's name and whether it is a software rasterizer. */
+export interface RendererInfo { renderer: string; software: boolean }
+
+/** Renderer names of software WebGL (Chromium's SwiftShader, Mesa's llvmpipe/softpipe, Windows' WARP). */
+const SOFTWARE_RENDERER = /swiftshader|llvmpipe|softpipe|software|basic render driver|warp/i;
+
+/** The renderer's name (unmasked where the browser allows it) and whether it is software. */
+export function rendererInfoOf(gl: WebGLRenderingContext | WebGL2RenderingContext): RendererInfo {
+  let name = '';
+  try {
+    const ext = gl.getExtension('WEBGL_debug_renderer_info');
+    name = String(gl.getParameter(ext ? ext.UNMASKED_RENDERER_WEBGL : gl.RENDERER) ?? '');
+  } catch { /* a lost context: unknown */ }
+  return { renderer: name, software: SOFTWARE_RENDERER.test(name) };
+}
 export type { FrameEventDetail };
 
 /**
@@ -81,8 +106,17 @@ export class Viewer {
   private motionTicks = -1;
   private readonly presentedWaiters: (() => void)[] = [];
   private readonly enhanceAt: number;
+  /** Whether the viewer enhances by itself (false with software WebGL, unless asked). */
+  private readonly autoEnhance: boolean;
   private renders = 0;
   private hold: object | null = null;
+  /** enhance() was asked for before a first frame was on screen: it runs once one has been. */
+  private enhancePending = false;
+  private enhancedDrawn = false;
+  /** Display frames since the first draw (-1: nothing drawn yet). */
+  private ticksSinceDraw = -1;
+  /** The WebGL renderer (read once: a sync GPU query). */
+  readonly rendererInfo: RendererInfo;
 
   constructor(container: HTMLElement, opts: ViewerOptions = {}) {
     if (!(container instanceof HTMLElement)) throw new TypeError(`Viewer: container must be an HTMLElement, got ${String(container)}`);
@@ -112,6 +146,8 @@ export class Viewer {
     renderer.domElement.tabIndex = 0;
     container.appendChild(renderer.domElement);
     this.renderer = renderer;
+    this.rendererInfo = rendererInfoOf(renderer.getContext());
+    this.autoEnhance = !this.rendererInfo.software || (opts.autoEnhanceSoftware ?? false);
     performance.mark('viewer:renderer');
 
     const bg = new Color(0xe8ebf0);
@@ -144,15 +180,21 @@ export class Viewer {
 
   /**
    * Full quality: the full pixel ratio, the room environment map (PMREM) and, where enabled,
-   * shadows. Idempotent; the next render recompiles the materials that use them.
+   * shadows. Idempotent; the next render recompiles the materials that use them. Asked for before
+   * the first frame has been on screen, it waits until one has (two display frames after the first
+   * draw): the first frame is always the cheap one, since with software WebGL the full-quality
+   * programs cost many seconds to compile (an empty timeline once showed nothing for 12 to 22 s).
    */
   enhance(): void {
     if (this.enhanced || this.disposed) return;
+    if (this.ticksSinceDraw < 2) { this.enhancePending = true; return; }
     this.enhanced = true;
+    this.enhancePending = false;
     performance.mark('viewer:enhance');
     const pmrem = new PMREMGenerator(this.renderer);
     this.envMap = pmrem.fromScene(new RoomEnvironment(), 0.04).texture;
     pmrem.dispose();
+    performance.mark('viewer:pmrem');
     this.scene.environment = this.envMap;
     if (this.renderer.getPixelRatio() !== this.pixelRatio) {
       this.renderer.setPixelRatio(this.pixelRatio);
@@ -196,6 +238,18 @@ export class Viewer {
 
   /** Whether enhance() has run (environment map and shadows in use). */
   get isEnhanced(): boolean { return this.enhanced; }
+
+  /**
+   * The page's "nothing more to wait for" (e.g. an empty timeline): full quality now, as enhance(),
+   * except with software WebGL, where the view stays cheap (autoEnhanceSoftware).
+   */
+  requestEnhance(): void { if (this.autoEnhance) this.enhance(); }
+
+  /** Whether the viewer adds full quality by itself (false with software WebGL by default). */
+  get enhancesItself(): boolean { return this.autoEnhance; }
+
+  /** Frames drawn since the viewer started (the page's FPS readout counts them per second). */
+  get drawCount(): number { return this.renders; }
 
   // ---- content ---------------------------------------------------------------------------------
 
@@ -277,8 +331,8 @@ export class Viewer {
 
   /** Reframe the camera on the body (three-quarter front view). */
   resetCamera(): void { this.rootThree(this.root); this.rig.frame(this.root.x, this.root.z, this.bodyHeight); this.dirty = true; }
-  /** Named views for screenshots and teaching: 'front', 'side', 'three-quarter'. */
-  view(dir: 'front' | 'side' | 'three-quarter'): void {
+  /** Named views (CameraControls; screenshots, teaching): 'front', 'side', 'top', 'three-quarter'. */
+  view(dir: CameraView): void {
     this.rootThree(this.root); this.rig.snap(this.root); this.rig.view(dir, this.bodyHeight); this.dirty = true;
   }
 
@@ -346,12 +400,15 @@ export class Viewer {
       this.motionTicks++;
       if (this.motionTicks === 2) for (const w of this.presentedWaiters.splice(0)) w();
     }
+    if (this.ticksSinceDraw >= 0 && this.ticksSinceDraw < 2) this.ticksSinceDraw++;
     // A motion has been on screen for a few display frames: now add the heavy parts.
-    if (!this.enhanced && (this.motionTicks >= 8 || t >= this.enhanceAt)) this.enhance();
+    if (!this.enhanced && (this.enhancePending || (this.autoEnhance && (this.motionTicks >= 8 || t >= this.enhanceAt)))) this.enhance();
     if (!this.dirty || this.hold) return;
     this.dirty = false;
     if (this.renders++ < 3) performance.mark(`viewer:render${this.renders}`);
+    if (this.ticksSinceDraw < 0) this.ticksSinceDraw = 0;
     this.renderer.render(this.scene, this.rig.camera);
+    if (this.enhanced && !this.enhancedDrawn) { this.enhancedDrawn = true; performance.mark('viewer:enhanced-render'); }
     if (this.motionTicks < 0 && this.player.numFrames > 0) { this.motionTicks = 0; performance.mark('viewer:motion-render'); }
   }
 

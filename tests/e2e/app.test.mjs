@@ -103,7 +103,14 @@ describe('timeline app', { timeout: waitMs(400_000) }, () => {
     await waitGenerated(page, tl.segments.length);
     // The first MACVAE step waited for the first motion frames: they have been on screen.
     await page.evaluate(() => window.__multiact.viewer.motionPresented(30_000));
-    await page.waitForFunction(() => window.__multiact.viewer.isEnhanced, null, { timeout: waitMs(30_000) });
+    // With a GPU the viewer enhances by itself; with software WebGL (headless Chromium's
+    // SwiftShader) it stays cheap until the hint's "Full quality" is pressed.
+    if (await page.evaluate(() => window.__multiact.rendering().software)) {
+      await page.waitForTimeout(1500);
+      assert.equal(await page.evaluate(() => window.__multiact.viewer.isEnhanced), false, 'software WebGL: enhanced without being asked');
+      await page.locator('.view-full').click();
+    }
+    await page.waitForFunction(() => window.__multiact.viewer.isEnhanced, null, { timeout: waitMs(90_000) });
     const { samples, full, width, css, ratio } = await page.evaluate(() => {
       const r = window.__multiact.viewer.renderer;
       return { samples: window.__viewSamples, full: Math.min(window.devicePixelRatio || 1, 2), width: r.domElement.width, css: r.domElement.clientWidth, ratio: r.getPixelRatio() };

@@ -205,4 +205,48 @@ describe('phone layout (touch)', { timeout: 600_000 }, () => {
     assert.equal((await seg(page)).length, 0);
     assert.deepEqual(errors, []);
   });
+
+  it('the view controls by touch: camera views and reset, frame steps, loop the chip, the software hint', async (t) => {
+    const { page, errors } = await openFresh(app);
+    await page.locator('.palette-chip').nth(0).tap();
+    await page.locator('.palette-chip').nth(1).tap();
+    await waitGenerated(page, 2);
+    assert.deepEqual(await smallTargets(page), [], 'tap targets under 44 px (with the view controls)');
+    await page.evaluate(() => { window.__multiact.viewer.pause(); window.__multiact.viewer.follow = false; });
+    const cam = () => page.evaluate(() => window.__multiact.camera().position);
+    let prev = await cam();
+    for (const view of ['front', 'side', 'top', 'reset']) {
+      await page.locator(`.cam-${view}`).tap();
+      const now = await cam();
+      t.diagnostic(`${view}: camera at ${now.map((x) => x.toFixed(2)).join(', ')}`);
+      assert.ok(Math.hypot(now[0] - prev[0], now[1] - prev[1], now[2] - prev[2]) > 0.3, `the ${view} tap did not move the camera`);
+      prev = now;
+    }
+    // frame steps: exactly one frame each
+    await page.evaluate(() => window.__multiact.viewer.seek(30));
+    await page.locator('.pc-next').tap();
+    assert.equal(await page.evaluate(() => window.__multiact.frame()), 31);
+    await page.locator('.pc-prev').tap();
+    assert.equal(await page.evaluate(() => window.__multiact.frame()), 30);
+    // loop the second chip from its sheet
+    await page.locator('.seg-chip').nth(1).tap();
+    await page.locator('.insp-loop-label').tap();
+    const span = await page.evaluate(() => { const s = window.__multiact.app.spans[1]; return [s.start, s.end]; });
+    assert.deepEqual(await page.evaluate(() => window.__multiact.viewer.player.range), span);
+    assert.deepEqual(await smallTargets(page), [], 'tap targets under 44 px (sheet open)');
+    const seen = await page.evaluate(async () => {
+      const out = [];
+      for (let k = 0; k < 40; k++) { out.push(window.__multiact.frame()); await new Promise((r) => setTimeout(r, 50)); }
+      return out;
+    });
+    assert.ok(seen.every((f) => f >= span[0] && f < span[1]), `the playhead left the looped chip: ${seen}`);
+    await page.locator('.insp-close').tap();
+    assert.equal(await page.evaluate(() => window.__multiact.viewer.player.range), null, 'Done did not end the loop');
+    // the software-rendering hint is shown, and its button is in reach of a finger
+    assert.equal(await page.evaluate(() => window.__multiact.rendering().software), true);
+    assert.ok(await page.locator('.view-stats').isVisible(), 'the software-rendering hint is not shown');
+    const full = await page.locator('.view-full').boundingBox();
+    assert.ok(full.width >= 44 && full.height >= 44, `Full quality is ${full.width}x${full.height}`);
+    assert.deepEqual(errors, []);
+  });
 });

@@ -44,7 +44,9 @@ try {
   }, walk);
   await waitGenerated(page, STEPS, 900_000);
   await page.addStyleTag({ content: '#now, .model-bar { visibility: hidden !important; }' });
-  await page.waitForFunction(() => window.__multiact.viewer.isEnhanced, null, { timeout: 60_000 });
+  // full quality, as a GPU draws it (with software WebGL the viewer waits to be asked)
+  await page.evaluate(() => window.__multiact.viewer.enhance());
+  await page.waitForFunction(() => window.__multiact.viewer.isEnhanced, null, { timeout: 90_000 });
   const info = await page.evaluate(() => {
     const a = window.__multiact.app;
     const r = a.loop.results();

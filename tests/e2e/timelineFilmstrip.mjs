@@ -37,7 +37,9 @@ try {
   }, want);
   await waitGenerated(page, want.length, 600_000);
   await page.addStyleTag({ content: '#now, .model-bar { visibility: hidden !important; }' });
-  await page.waitForFunction(() => window.__multiact.viewer.isEnhanced, null, { timeout: 60_000 });
+  // full quality, as a GPU draws it (with software WebGL the viewer waits to be asked)
+  await page.evaluate(() => window.__multiact.viewer.enhance());
+  await page.waitForFunction(() => window.__multiact.viewer.isEnhanced, null, { timeout: 90_000 });
   await page.evaluate(() => window.__multiact.setFinish({ seams: true, ground: true, feet: true, asGenerated: true }));
   const spans = await page.evaluate(() => {
     let start = 0;

@@ -24,7 +24,7 @@ function sampleFrames(page) {
   });
 }
 
-describe('viewer page', { timeout: 240_000 }, () => {
+describe('viewer page', { timeout: 360_000 }, () => {
   let app;
   before(async () => { app = await startApp(); });
   after(async () => { await app?.close(); });
@@ -132,6 +132,80 @@ describe('viewer page', { timeout: 240_000 }, () => {
     await page.waitForFunction((m) => window.__multiact.numFrames() !== m, 2 * n, { timeout: 10_000 });
     assert.equal(await page.evaluate(() => window.__multiact.numFrames()), n);
     assert.match((await page.evaluate(() => window.__multiact.status())).text, /amass_walk_30fps\.npz/);
+    assert.deepEqual(errors, []);
+  });
+
+  it('camera buttons and keys, frame-step buttons, the software-rendering hint and its Full quality', async (t) => {
+    const { page, errors } = await app.open('?demo=0');
+    await dropFile(page, '#stage', fs.readFileSync(FIXTURE), 'walk.npz');
+    await page.waitForFunction(() => window.__multiact.numFrames() > 0, null, { timeout: 10_000 });
+    // paused and not following, so that the camera moves only when a view is asked for
+    await page.evaluate(() => { const v = window.__multiact.viewer; v.pause(); v.follow = false; });
+    /** Camera offset from its orbit target, as a unit vector, and its length. */
+    const offset = () => page.evaluate(() => {
+      const { position: p, target: q } = window.__multiact.camera();
+      const d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+      const n = Math.hypot(...d);
+      return { dir: d.map((x) => x / n), len: n };
+    });
+    const near = (a, b, eps = 0.02) => a.every((x, i) => Math.abs(x - b[i]) < eps);
+    const start = await offset();
+    // three.js Y up: the body faces +Z; the side view looks from +X; the top one from +Y
+    const want = { front: [0, 0.05, 1], side: [1, 0.05, 0], top: [0, 1, 0] };
+    for (const [view, dir] of Object.entries(want)) {
+      await page.locator(`.cam-${view}`).click();
+      await page.waitForTimeout(100);
+      const o = await offset();
+      const unit = dir.map((x) => x / Math.hypot(...dir));
+      t.diagnostic(`${view}: camera offset ${o.dir.map((x) => x.toFixed(3)).join(', ')} (${o.len.toFixed(2)} m)`);
+      assert.ok(near(o.dir, unit, 0.05), `the ${view} button left the camera looking along ${o.dir}`);
+    }
+    await page.locator('.cam-reset').click();
+    await page.waitForTimeout(100);
+    const reset = await offset();
+    assert.ok(near(reset.dir, start.dir, 0.01) && Math.abs(reset.len - start.len) < 0.01, `reset did not bring back the first framing: ${JSON.stringify({ start, reset })}`);
+    // the keys: 1 front, 3 side, 7 top, 0 reset (focus on the view)
+    await page.locator('canvas.viewer-canvas').focus();
+    await page.keyboard.press('7');
+    assert.ok((await offset()).dir[1] > 0.99, 'key 7 is not the top view');
+    await page.keyboard.press('1');
+    assert.ok(near((await offset()).dir, want.front.map((x) => x / Math.hypot(...want.front)), 0.05), 'key 1 is not the front view');
+    await page.keyboard.press('0');
+    assert.ok(near((await offset()).dir, start.dir, 0.01), 'key 0 did not reset the camera');
+    // the camera buttons are one Tab stop: the arrows move within, and step no frame
+    const f0 = await page.evaluate(() => window.__multiact.frame());
+    await page.locator('.cam-reset').focus();
+    await page.keyboard.press('ArrowRight');
+    assert.equal(await page.evaluate(() => document.activeElement.className), 'cam-btn cam-front');
+    assert.equal(await page.evaluate(() => window.__multiact.frame()), f0, 'an arrow in the camera toolbar stepped a frame');
+    assert.equal(await page.$$eval('.camera-controls button[tabindex="0"]', (e) => e.length), 1);
+
+    // frame-step buttons: exactly one frame each way, paused
+    await page.evaluate(() => { window.__multiact.viewer.pause(); window.__multiact.viewer.seek(12); });
+    await page.locator('.pc-next').click();
+    assert.equal(await page.evaluate(() => window.__multiact.frame()), 13, 'next frame');
+    assert.equal(await page.locator('.pc-readout').getAttribute('title'), 'frame 14 of 30');
+    await page.locator('.pc-prev').click();
+    await page.locator('.pc-prev').click();
+    assert.equal(await page.evaluate(() => window.__multiact.frame()), 11, 'previous frame x2');
+    await page.locator('.pc-next').click({ modifiers: ['Shift'] });
+    assert.equal(await page.evaluate(() => window.__multiact.frame()), 21, 'Shift: 10 frames');
+    await page.evaluate(() => window.__multiact.viewer.play());
+    await page.locator('.pc-prev').click();
+    assert.equal(await page.evaluate(() => window.__multiact.playing()), false, 'a frame step pauses');
+
+    // Headless Chromium draws with SwiftShader: the hint says so, and the view stays cheap until asked.
+    const r = await page.evaluate(() => window.__multiact.rendering());
+    t.diagnostic(`renderer: ${r.renderer}`);
+    assert.equal(r.software, true, `headless Chromium's renderer "${r.renderer}" was not taken for software`);
+    await page.evaluate(() => window.__multiact.viewer.play());
+    await page.waitForFunction(() => /^Software rendering · \d+ fps$/.test(document.querySelector('.view-stats-text')?.textContent ?? ''), null, { timeout: 5_000 });
+    t.diagnostic(`readout: ${await page.locator('.view-stats-text').textContent()}`);
+    assert.ok(await page.locator('.view-stats').isVisible());
+    assert.equal(await page.evaluate(() => window.__multiact.viewer.isEnhanced), false, 'the software view enhanced by itself');
+    await page.locator('.view-full').click();
+    await page.waitForFunction(() => window.__multiact.viewer.isEnhanced, null, { timeout: 90_000 });
+    await page.waitForFunction(() => document.querySelector('.view-full').hidden, null, { timeout: 10_000 });
     assert.deepEqual(errors, []);
   });
 });

@@ -108,6 +108,60 @@ describe('MotionPlayer', () => {
     p.seek(9); p.play(); p.advance(0.025); p.blendFrames(out); expect(out).toEqual([9, 9, 0]);
   });
 
+  it('a loop range keeps playback inside [start, end) over wraps, whatever loop says', () => {
+    const p = new MotionPlayer({ loop: false });
+    p.setFrames(frames(100));
+    p.seek(5);
+    p.setRange(40, 60);
+    expect(p.frame).toBe(40); // (a frame outside the new range moves to its start)
+    expect(p.range).toEqual([40, 60]);
+    p.play();
+    const seen = new Set<number>();
+    let wraps = 0, last = p.frame;
+    for (let i = 0; i < 200; i++) { // 200 x 1/60 s = 3.3 s = 66 frames: three passes
+      p.advance(1 / 60);
+      if (p.frame < last) wraps++;
+      last = p.frame;
+      seen.add(p.frame);
+    }
+    expect(wraps).toBeGreaterThanOrEqual(2);
+    expect(Math.min(...seen)).toBe(40);
+    expect(Math.max(...seen)).toBe(59);
+    expect(p.playing).toBe(true);
+    expect(p.atEnd).toBe(false);
+    // the blend cuts at the range's end (frame 60 belongs to the next chip)
+    const out = [0, 0, 0];
+    p.seek(59.5); p.blendFrames(out); expect(out).toEqual([59, 59, 0]);
+    // a seek away from the range: playing goes back into it
+    p.seek(80); p.advance(0.01); expect(p.frame).toBe(40);
+    // steps wrap inside the range
+    p.seek(59); p.step(1); expect(p.frame).toBe(40);
+    p.step(-1); expect(p.frame).toBe(59);
+    // no range: the whole motion again (loop off: holds the last frame)
+    p.setRange(null);
+    expect(p.range).toBeNull();
+    p.seek(98); p.play(); p.advance(1); expect(p.frame).toBe(99);
+  });
+
+  it('a loop range past the generated frames waits for them, and ends where they end', () => {
+    const p = new MotionPlayer({ loop: true });
+    p.setFrames(frames(30));
+    p.setRange(40, 60);
+    expect(p.frame).toBe(0); // (nothing to loop yet: untouched)
+    p.play();
+    for (let i = 0; i < 30; i++) p.advance(0.05);
+    expect(p.frame).toBeLessThan(30);
+    p.append(frames(20)); // frames 30..49: the range now holds [40, 50)
+    p.advance(0.05);
+    expect(p.frame).toBe(40);
+    const seen = new Set<number>();
+    for (let i = 0; i < 40; i++) { p.advance(0.05); seen.add(p.frame); }
+    expect(Math.min(...seen)).toBe(40);
+    expect(Math.max(...seen)).toBe(49);
+    expect(() => p.setRange(5, 5)).toThrow(/MotionPlayer.setRange: need integers 0 <= start < end, got \[5, 5\)/);
+    expect(() => p.setRange(1.5, 4)).toThrow(/MotionPlayer.setRange/);
+  });
+
   it('rejects bad input with a message naming the module and value', () => {
     const p = new MotionPlayer();
     expect(() => p.setFrames(new Float32Array(316))).toThrow(/MotionPlayer.setFrames: frames length 316/);
