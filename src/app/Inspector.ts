@@ -68,7 +68,7 @@ export class Inspector {
     defLabel.append(this.transDefault, doc.createTextNode(' default'));
     this.loop = el('input', 'insp-loop');
     this.loop.type = 'checkbox';
-    const loopLabel = el('label', 'insp-check insp-loop-label');
+    const loopLabel = el('label', 'insp-loop-label');
     loopLabel.title = 'Play this chip over and over, its transition included (L); the share link does not keep it';
     loopLabel.append(this.loop, doc.createTextNode(' Loop this chip'));
     this.loop.addEventListener('change', () => this.events.loopChip(this.loop.checked));
