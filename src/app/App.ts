@@ -495,7 +495,8 @@ export class App {
     this.status.expire('action', 'timeline', 'file');
     this.timeline = t;
     this.history = h;
-    if (this.selection && !t.segments.some((s) => s.id === this.selection)) this.selection = null;
+    // (the sheet closes with it: a stale "open" would open it on the next chip's press, under the finger)
+    if (this.selection && !t.segments.some((s) => s.id === this.selection)) { this.selection = null; this.sheetOpen = false; }
     if (this.alternatives) { this.alternatives = null; }
     if (!this.opts.embed) this.autosave.save(t);
     // A share link in the address bar follows the edits, so a reload never brings back an old one.
