@@ -21,6 +21,8 @@ PIPELINE: list[tuple[str, list[Command]]] = [
     ("body", [
         Command("body", "export.body.build",
                 "public/models/body.bin: the CC0 MakeHuman body on the SMPL-H skeleton (fetches anny==0.6.2)"),
+        Command("mannequin", "export.body.mannequin",
+                "public/models/mannequin.bin: the page's default body, a gender-neutral CC0 mannequin on body.bin's skeleton"),
         Command("fixtures", "export.onnx.fixtures",
                 "tests/fixtures/*.json: cross-language test vectors (rotations, canonicalization, FK, skinning)"),
     ]),
