@@ -13,8 +13,8 @@ const isolation = {
 
 /**
  * The bundled models' precache entries (the service worker's), read from the public folder's
- * manifest.json: the manifest, each model file and the body asset. Each revision is the bundle id
- * plus the file's sha256, so a new bundle (a new id, or new bytes under the same id) replaces the
+ * manifest.json: the manifest, each model file and the body asset, and beside them the page's own
+ * default body models/mannequin.bin. Each revision is the bundle id plus the file's sha256, so a new bundle (a new id, or new bytes under the same id) replaces the
  * old files in the cache, and an unchanged file is not fetched again. Nothing else under models/
  * (a user's official folder served beside the bundle, say) is precached, and the service worker
  * has no runtime caching: user-loaded files never enter its cache.
@@ -26,6 +26,10 @@ function bundleEntries(publicDir: string): { url: string; revision: string }[] {
   const m = JSON.parse(raw.toString('utf8')) as { id: string; models: { file: string; sha256: string }[]; body?: { file: string; sha256: string } | null };
   const rev = (sha: string) => `${m.id}.${sha.slice(0, 16)}`;
   const files = [...m.models, ...(m.body ? [m.body] : [])];
+  // the page's default body, the CC0 mannequin (src/app/BodyChoice.ts): not in the manifest, which names
+  // the body the models were made for; the mannequin names that body in its own header
+  const mannequin = path.join(publicDir, 'models', 'mannequin.bin');
+  if (fs.existsSync(mannequin)) files.push({ file: 'mannequin.bin', sha256: createHash('sha256').update(fs.readFileSync(mannequin)).digest('hex') });
   return [
     { url: 'models/manifest.json', revision: rev(createHash('sha256').update(raw).digest('hex')) },
     ...files.map((f) => ({ url: `models/${f.file}`, revision: rev(f.sha256) })),

@@ -30,16 +30,22 @@ import { Viewer } from './viewer/Viewer';
 import { earlyWorker } from './earlyWorker';
 import { MenuToggle } from './app/MenuToggle';
 import { wireSkipLinks } from './app/skipLinks';
+import { BodySelect, chooseBodyKind, loadBodyChoice, MANNEQUIN_FILE, readBodyPref, saveBodyPref, type BodyKind } from './app/BodyChoice';
 
 const FPS = 20;
 const BUNDLE = 'models/';
 const BODY_URL = `${BUNDLE}body.bin`;
+/** The page's default body: the CC0 mannequin on body.bin's skeleton (app/BodyChoice). */
+const MANNEQUIN_URL = `${BUNDLE}${MANNEQUIN_FILE}`;
 const params = new URLSearchParams(location.search);
 const embed = params.get('embed') === '1';
 /** A first visit opens a demo timeline (app/demo), unless `?demo=0`. */
 const demo = params.get('demo') !== '0';
 const backendParam = params.get('backend');
 const prefer: BackendPreference = backendParam === 'wasm' || backendParam === 'webgpu' ? backendParam : 'auto';
+/** `?body=mannequin|detailed`, else the full page's saved choice, else the mannequin (also in embeds). */
+function storage(): Storage | null { try { return window.localStorage; } catch { return null; } }
+const bodyPick = chooseBodyKind(params.get('body'), embed ? null : readBodyPref(storage()), embed);
 if (embed) document.body.classList.add('embed');
 else new MenuToggle(byId<HTMLButtonElement>('menu-toggle'), document.body);
 wireSkipLinks(document);
@@ -70,6 +76,7 @@ if (backendParam !== null && backendParam !== 'auto' && prefer === 'auto') {
     `?backend=${JSON.stringify(backendParam.slice(0, 40))} is not "wasm" or "webgpu"; the model runs on the fastest backend available`,
   ]);
 }
+if (bodyPick.problem) status.notice('The address could not be used in full', [bodyPick.problem]);
 for (const t of ['motion', 'append'] as const) viewer.on(t, () => { if (viewer.numFrames > 0) status.expire('body'); });
 
 function describe(err: unknown): string {
@@ -104,6 +111,11 @@ const drop = new FileDrop(stage, byId<HTMLInputElement>('motion-file'),
 // Files dropped anywhere on the page are ours, never a navigation away from it.
 for (const type of ['dragover', 'drop']) window.addEventListener(type, (e) => e.preventDefault());
 
+/** The bundle's own body file (or the page's CC0 body for a body-null bundle). */
+function ownBodyUrl(c: Awaited<typeof choice>): string {
+  return c.manifest?.body ? c.source.resolve(c.manifest.body.file) : BODY_URL;
+}
+
 let resolveBody: (b: { body: Body; bytes: Uint8Array } | null) => void = () => {};
 const bodyLoaded = new Promise<{ body: Body; bytes: Uint8Array } | null>((r) => { resolveBody = r; });
 
@@ -117,10 +129,13 @@ async function start(): Promise<void> {
   let bytes: Uint8Array;
   const c = await choice;
   // A folder with its own body asset uses it; a body-null folder (official) gets the CC0 body meanwhile.
-  const bodyUrl = c.manifest?.body ? c.source.resolve(c.manifest.body.file) : BODY_URL;
+  // The mannequin (the default) stands for the CC0 body it names (app/BodyChoice).
+  const bodyUrl = ownBodyUrl(c);
   try {
-    bytes = await fetchBytes(bodyUrl);
-    body = parseBodyAsset(bytes);
+    const loaded = await loadBodyChoice(bodyPick.kind, c.manifest?.body ?? null, bodyUrl, MANNEQUIN_URL, fetchBytes);
+    ({ body, bytes } = loaded);
+    if (bodySelect) bodySelect.kind = loaded.kind;
+    if (loaded.note) setStatus('page', `${loaded.note}.`);
   } catch (err) {
     resolveBody(null);
     setStatus('page', `Could not load the body (${bodyUrl}): ${describe(err)}`, 'error');
@@ -173,6 +188,28 @@ const smplh = embed ? null : new SmplhLoader(bar, {
   fallbackBody: () => defaultBody,
 });
 let picker: ModelPicker | null = null;
+
+/** Shows the other CC0 body: same skeleton, so the motion, timeline and link are unchanged. */
+async function switchBody(kind: BodyKind): Promise<void> {
+  saveBodyPref(storage(), kind);
+  const c = await choice;
+  try {
+    const loaded = await loadBodyChoice(kind, c.manifest?.body ?? null, ownBodyUrl(c), MANNEQUIN_URL, fetchBytes);
+    if (bodySelect) bodySelect.kind = loaded.kind;
+    defaultBody = loaded.body;
+    if (smplh?.current) {
+      setStatus('body', `Your SMPL-H body stays on view; "${loaded.body.name}" is shown when you remove it.`);
+      return;
+    }
+    viewer.setBody(loaded.body);
+    app.body = loaded.body;
+    setStatus('body', loaded.note ? `${loaded.note}.` : `Body "${loaded.body.name}"; the timeline and its motion are unchanged.`);
+  } catch (err) {
+    if (bodySelect && defaultBody) bodySelect.kind = defaultBody.variantOf ? 'mannequin' : 'detailed';
+    setStatus('body', `Could not load the ${kind} body: ${describe(err)}. The current body stays.`, 'error');
+  }
+}
+const bodySelect = embed ? null : new BodySelect(bar, bodyPick.kind, (k) => { void switchBody(k); });
 
 /** After an app (re)start: ask for SMPL-H where the bundle brings no body; credit the model. */
 function afterStart(): void {
@@ -235,6 +272,8 @@ declare global {
       view(dir: 'front' | 'side' | 'three-quarter'): void;
       bodyVertices(): number;
       bodyName(): string;
+      /** The "Body" select's value (null in the embed widget, which has none). */
+      bodyChoice(): BodyKind | null;
       modelId(): string | null;
       smplhMessage(): { text: string; error: boolean };
       modelMessage(): { text: string; error: boolean };
@@ -272,6 +311,7 @@ window.__multiact = {
   view: (dir) => viewer.view(dir),
   bodyVertices: () => (viewer.body ? viewer.body.positions.length / 3 : 0),
   bodyName: () => viewer.body?.name ?? '',
+  bodyChoice: () => bodySelect?.kind ?? null,
   modelId: () => app.manifest?.id ?? null,
   smplhMessage: () => ({ text: smplh?.lastMessage ?? '', error: smplh?.lastError ?? false }),
   modelMessage: () => ({ text: picker?.lastMessage ?? '', error: picker?.lastError ?? false }),

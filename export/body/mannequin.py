@@ -28,6 +28,7 @@ from __future__ import annotations
 import argparse
 import gzip
 import hashlib
+import tempfile
 import zipfile
 from pathlib import Path
 
@@ -151,6 +152,14 @@ def smooth(verts: np.ndarray, adj: sp.csr_matrix, alpha: np.ndarray, steps: tupl
     return v
 
 
+def _detailed_body(wheel: Path) -> tuple[BodyAsset, str]:
+    """body.bin as build.py makes it from the same wheel, and the sha256 of its bytes."""
+    body = B.build_body(wheel)
+    with tempfile.TemporaryDirectory() as tmp:
+        data = write_body(Path(tmp) / B.OUT.name, body)
+    return body, hashlib.sha256(data).hexdigest()
+
+
 def build_mannequin(wheel: Path) -> BodyAsset:
     src = B.read_sources(wheel)
     obj_verts, groups = B.parse_obj(src["obj"])
@@ -186,6 +195,9 @@ def build_mannequin(wheel: Path) -> BodyAsset:
     joints, posed = joints - origin, posed - origin
     if B.signed_volume(posed, faces) < 0:
         faces = faces[:, ::-1]
+    detailed, detailed_sha = _detailed_body(wheel)
+    if not (np.array_equal(joints.astype(np.float32), detailed.rest_joints) and np.array_equal(faces, detailed.faces)):
+        raise ValueError("mannequin: the skeleton or faces differ from body.bin's; both must come from the same rig")
     height = float(posed[:, 1].max() - posed[:, 1].min())
     if not 1.5 < height < 1.85:
         raise ValueError(f"mannequin: unexpected body height {height:.3f} m")
@@ -196,13 +208,15 @@ def build_mannequin(wheel: Path) -> BodyAsset:
     header = {
         "name": "makehuman-cc0-mannequin",
         "source": {"package": B.PACKAGE, "version": B.VERSION, "sha256": B.WHEEL_SHA256, "wheel": B.WHEEL_NAME,
-                   "files": files, "targets": targets, "builder": BUILDER,
-                   "skeleton_of": "body.bin (identical rest joints, faces and skin weights)"},
+                   "files": files, "targets": targets, "builder": BUILDER},
         "license": "CC0-1.0",
         "notice": notice,
         "height_m": round(height, 4),
         "floor_y": round(float(posed[:, 1].min()), 5),
         "appearance": dict(APPEARANCE),
+        # the body whose skeleton, faces and weights this one shares: the page accepts the mannequin
+        # for a model bundle whose manifest names that body (by sha256)
+        "variant_of": {"file": B.OUT.name, "sha256": detailed_sha},
         "smoothed_vertices": int((alpha > 0).sum()),
     }
     return BodyAsset(

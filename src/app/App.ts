@@ -354,6 +354,15 @@ export class App {
     const { bytes } = loaded;
     const mb = m.body;
     if (!mb) return; // body-null bundle (official): the user brings SMPL-H, the CC0 body stands in
+    const variant = loaded.body.variantOf; // the mannequin: it names the body it re-skins (app/BodyChoice)
+    if (variant) {
+      if (variant.sha256 !== mb.sha256) {
+        this.status.warn('body', 'The body file does not match the model bundle', [
+          `"${loaded.body.name}" is made for ${variant.file} with sha256 ${variant.sha256.slice(0, 12)}...; the manifest's ${mb.file} has sha256 ${mb.sha256.slice(0, 12)}...`,
+        ], 'The motion is still generated; the body may look wrong.');
+      }
+      return;
+    }
     const sha = bytes.length === mb.bytes ? await sha256Hex(bytes) : null;
     if (bytes.length !== mb.bytes || (sha !== null && sha !== mb.sha256)) {
       this.status.warn('body', 'The body file does not match the model bundle', [

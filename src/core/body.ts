@@ -9,6 +9,13 @@ export const INFLUENCES = 4;
 /** Pose-corrective features: 51 joints x 9 entries of (R_j - I). */
 export const POSEDIRS_FEATURES = (NUM_JOINTS - 1) * 9;
 
+export interface BodyAppearance {
+  /** sRGB colour as 0xRRGGBB. */
+  color: number;
+  roughness: number;
+  metalness: number;
+}
+
 export interface Body {
   name: string;
   jointNames: string[];
@@ -30,6 +37,13 @@ export interface Body {
   posedirs?: Float32Array;
   license: string;
   notice: string;
+  /** How the body asks to be drawn (body.bin header "appearance"); absent: the viewer's default. */
+  appearance?: BodyAppearance;
+  /**
+   * The body whose skeleton, faces and skin weights this one shares (body.bin header "variant_of"):
+   * the mannequin names the detailed CC0 body by the sha256 its model bundle's manifest gives.
+   */
+  variantOf?: { file: string; sha256: string };
   /**
    * How the page's motion is carried onto this body (core/restFrames), when the motion was made for
    * other rest frames: a user's SMPL-H body under the bundled models' rig motion. Absent: as is.

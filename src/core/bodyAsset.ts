@@ -3,7 +3,7 @@
  * "MABD", uint32 version = 1, uint32 header length H, H bytes of JSON header, data block.
  * Buffer offsets in the header are relative to the data block.
  */
-import { type Body, INFLUENCES, POSEDIRS_FEATURES, validateBody } from './body';
+import { type Body, type BodyAppearance, INFLUENCES, POSEDIRS_FEATURES, validateBody } from './body';
 import { NUM_JOINTS, assertSmplhParents } from './skeleton';
 
 const W = 'bodyAsset.parseBodyAsset';
@@ -57,6 +57,31 @@ function posInt(v: unknown, key: string): number {
     throw new Error(`${W}: header.${key} = ${JSON.stringify(v)} is not a positive integer`);
   }
   return v;
+}
+
+/** header.appearance {color: "#rrggbb", roughness, metalness in [0, 1]}, when present. */
+function appearanceOf(v: unknown): BodyAppearance | undefined {
+  if (v === undefined) return undefined;
+  if (!isObject(v)) throw new Error(`${W}: header.appearance = ${JSON.stringify(v)} is not an object`);
+  const color = v.color;
+  if (typeof color !== 'string' || !/^#[0-9a-fA-F]{6}$/.test(color)) {
+    throw new Error(`${W}: header.appearance.color = ${JSON.stringify(color)} is not "#rrggbb"`);
+  }
+  const unitNumber = (key: 'roughness' | 'metalness'): number => {
+    const x = v[key];
+    if (typeof x !== 'number' || !(x >= 0 && x <= 1)) throw new Error(`${W}: header.appearance.${key} = ${JSON.stringify(x)} is not a number in [0, 1]`);
+    return x;
+  };
+  return { color: parseInt(color.slice(1), 16), roughness: unitNumber('roughness'), metalness: unitNumber('metalness') };
+}
+
+/** header.variant_of {file, sha256 (64 hex)}, when present. */
+function variantOf(v: unknown): { file: string; sha256: string } | undefined {
+  if (v === undefined) return undefined;
+  if (!isObject(v) || typeof v.file !== 'string' || !v.file || typeof v.sha256 !== 'string' || !/^[0-9a-f]{64}$/.test(v.sha256)) {
+    throw new Error(`${W}: header.variant_of = ${JSON.stringify(v)} is not {file, sha256 (64 lowercase hex)}`);
+  }
+  return { file: v.file, sha256: v.sha256 };
 }
 
 /** Parses body.bin bytes into a validated Body; throws an error naming the field at fault. */
@@ -128,6 +153,10 @@ export function parseBodyAsset(bytes: ArrayBuffer | Uint8Array): Body {
     license: header.license,
     notice: typeof header.notice === 'string' ? header.notice : '',
   };
+  const appearance = appearanceOf(header.appearance);
+  if (appearance) body.appearance = appearance;
+  const variant = variantOf(header.variant_of);
+  if (variant) body.variantOf = variant;
   if (buffers.posedirs !== undefined) {
     body.posedirs = new Float32Array(readBuffer(buffers, 'posedirs', 'float32', [N * 3, POSEDIRS_FEATURES], data));
   }

@@ -85,7 +85,8 @@ export class SkinnedBody {
       inverses.push(new Matrix4().makeTranslation(-J[3 * j], -J[3 * j + 1], -J[3 * j + 2]));
     }
     this.bones = bones;
-    const mat = material ?? new MeshStandardMaterial({ color: 0x8a97aa, roughness: 0.5, metalness: 0.0 });
+    const look = body.appearance ?? { color: 0x8a97aa, roughness: 0.5, metalness: 0.0 };
+    const mat = material ?? new MeshStandardMaterial({ color: look.color, roughness: look.roughness, metalness: look.metalness });
     const mesh = new SkinnedMesh(geometry, mat);
     mesh.name = `body:${body.name}`;
     mesh.add(bones[0]);

@@ -90,7 +90,7 @@ describe('offline and updates (service worker)', { timeout: waitMs(900_000) }, (
     // the precache holds the shell, the WASM build the page uses and the bundle; nothing else
     const urls = (await cachedUrls(page)).map((e) => new URL(e.url));
     const names = new Set(urls.map((u) => u.pathname.replace(/^\//, '')));
-    for (const f of ['index.html', 'models/manifest.json', 'models/macvae.onnx', 'models/actor.onnx', 'models/body.bin', 'manifest.webmanifest']) {
+    for (const f of ['index.html', 'models/manifest.json', 'models/macvae.onnx', 'models/actor.onnx', 'models/body.bin', 'models/mannequin.bin', 'manifest.webmanifest']) {
       assert.ok(names.has(f), `the cache holds ${f}`);
     }
     assert.ok([...names].some((n) => /^assets\/ort-wasm-simd-threaded-[\w-]+\.wasm$/.test(n)), 'the cache holds the WASM build');

@@ -93,6 +93,8 @@ def test_header_licence_material_and_sources(mannequin):
     assert h["source"]["sha256"] == B.WHEEL_SHA256 and h["source"]["builder"] == M.BUILDER
     assert all(t.startswith("anny/data/mpfb2/targets/") for t in h["source"]["targets"])
     assert set(B.FILES.values()) <= set(h["source"]["files"])
+    # it names the body it re-skins by the sha256 of the committed body.bin (what the page checks)
+    assert h["variant_of"] == {"file": "body.bin", "sha256": hashlib.sha256(B.OUT.read_bytes()).hexdigest()}
     a = h["appearance"]
     rgb = [int(a["color"][k:k + 2], 16) for k in (1, 3, 5)]
     assert max(rgb) - min(rgb) < 16 and 120 < np.mean(rgb) < 200  # a neutral grey

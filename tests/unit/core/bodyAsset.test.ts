@@ -52,6 +52,25 @@ describe('parseBodyAsset', () => {
     });
   }
 
+  it('reads the optional appearance and variant_of, and names the field at fault', () => {
+    const sha = 'c'.repeat(64);
+    const parsed = parseBodyAsset(bodyAssetBytes(tinyBody(5), (h) => {
+      h.appearance = { color: '#a9adb3', roughness: 0.88, metalness: 0 };
+      h.variant_of = { file: 'body.bin', sha256: sha };
+    }));
+    expect(parsed.appearance).toEqual({ color: 0xa9adb3, roughness: 0.88, metalness: 0 });
+    expect(parsed.variantOf).toEqual({ file: 'body.bin', sha256: sha });
+    const plain = parseBodyAsset(bodyAssetBytes(tinyBody(5)));
+    expect(plain.appearance).toBeUndefined();
+    expect(plain.variantOf).toBeUndefined();
+    expect(() => parseBodyAsset(bodyAssetBytes(tinyBody(5), (h) => { h.appearance = { color: 'grey', roughness: 0.5, metalness: 0 }; })))
+      .toThrow(/bodyAsset\.parseBodyAsset: header\.appearance\.color = "grey" is not "#rrggbb"/);
+    expect(() => parseBodyAsset(bodyAssetBytes(tinyBody(5), (h) => { h.appearance = { color: '#ffffff', roughness: 2, metalness: 0 }; })))
+      .toThrow(/header\.appearance\.roughness = 2 is not a number in \[0, 1\]/);
+    expect(() => parseBodyAsset(bodyAssetBytes(tinyBody(5), (h) => { h.variant_of = { file: 'body.bin', sha256: 'xyz' }; })))
+      .toThrow(/header\.variant_of = .* is not \{file, sha256/);
+  });
+
   it('rejects a shape that disagrees with num_vertices', () => {
     const bytes = bodyAssetBytes(tinyBody(4), (h) => { h.num_vertices = 21; });
     expect(() => parseBodyAsset(bytes)).toThrow(/buffer positions has shape \[20,3\], expected \[21,3\]/);
