@@ -91,9 +91,13 @@ export class BodySelect {
     const doc = parent.ownerDocument;
     this.element = doc.createElement('label');
     this.element.className = 'body-choice';
-    this.element.append('Body ');
+    const label = doc.createElement('span');
+    label.className = 'model-label';
+    label.textContent = 'Body';
+    this.element.append(label);
     this.select = doc.createElement('select');
     this.select.id = 'body-choice';
+    this.select.className = 'model-select'; // (styled, and 44 px tall on a phone, as the model select)
     this.select.title = 'How the figure looks; the motion is the same on both';
     for (const k of BODY_KINDS) {
       const o = doc.createElement('option');
