@@ -52,7 +52,9 @@ FLATTEN = {"breast/nipple-size-decr.target.gz": 1.0, "breast/nipple-point-decr.t
            **{f"eyes/{s}-eye-height{k}-decr.target.gz": 1.0 for s in ("l", "r") for k in (1, 2, 3)}}
 # smoothing regions: (name, target files whose vertex sets make the core, falloff rings, fill iterations,
 # Taubin iterations): a membrane fill (plain Laplacian steps, the outside fixed) flattens a small bump
-# (only the nipple tips: on a large region it caves in), Taubin steps smooth without shrinking
+# (only the nipple tips: on a large region it caves in), Taubin steps smooth without shrinking. 60 Taubin
+# iterations on the face keep its folds at body.bin's count (8 faces against their vertex normals; 200
+# iterations made 19, tiny see-through specks in the closed eyes and mouth corners)
 _EYES = [f"eyes/{s}-eye-{p}.target.gz" for s in ("l", "r")
          for p in ("bag-decr", "bag-incr", "corner1-up", "corner2-up", "eyefold-up", "eyefold-down",
                    "height1-incr", "height2-incr", "height3-incr", "push1-in", "push2-in", "scale-incr")]
@@ -60,11 +62,12 @@ REGIONS = [
     ("nipples", ["breast/nipple-point-decr.target.gz"], 3, 20, 0),
     ("chest", ["breast/nipple-size-decr.target.gz", "breast/breast-point-incr.target.gz"], 4, 0, 60),
     ("groin", ["pelvis/bulge-incr.target.gz", "pelvis/bulge-decr.target.gz"], 5, 0, 60),
-    ("eyes", _EYES + ["eyebrows/eyebrows-trans-up.target.gz", "eyebrows/eyebrows-angle-up.target.gz"], 3, 0, 200),
+    ("eyes", _EYES + ["eyebrows/eyebrows-trans-up.target.gz", "eyebrows/eyebrows-angle-up.target.gz"], 3, 0, 60),
     ("mouth", ["mouth/mouth-scale-horiz-incr.target.gz", "mouth/mouth-lowerlip-volume-incr.target.gz",
-               "mouth/mouth-upperlip-volume-incr.target.gz"], 3, 0, 200),
+               "mouth/mouth-upperlip-volume-incr.target.gz"], 3, 0, 60),
 ]
 TAUBIN = (0.5, -0.53)  # lambda, mu
+CLOSEUP = ((-0.25, -0.25, -0.2), (0.25, 0.8, 0.25))  # head and torso box of the report (m, body frame)
 APPEARANCE = {"color": "#a9adb3", "roughness": 0.88, "metalness": 0.0}
 
 NOTICE_EXTRA = (
@@ -239,7 +242,12 @@ def main(argv: list[str] | None = None) -> int:
           f"faces, height {body.header['height_m']} m, {body.header['smoothed_vertices']} smoothed, "
           f"sha256 {hashlib.sha256(data).hexdigest()}")
     if args.report:
-        from .render import render_report
-        for path in render_report(body, args.report):
+        from .render import render_report, render_views
+        paths = render_report(body, args.report)
+        detailed, _ = _detailed_body(wheel)
+        for b, name in ((body, "closeup-mannequin.png"), (detailed, "closeup-detailed.png")):
+            paths.append(render_views(args.report / name, b.positions, b.faces, ("front", "left"), box=CLOSEUP,
+                                      title=f"{b.name}: head and torso, rest pose"))
+        for path in paths:
             print("mannequin: rendered", path)
     return 0

@@ -59,6 +59,20 @@ def test_shape_is_close_enough_to_share_the_motion(detailed, mannequin):
     assert area.min() > 1e-9
 
 
+def folds(body) -> int:
+    """Faces whose normal opposes their vertices' normals: a crease turned over (seen as a speck of
+    back face, a hole in the viewer, which culls back faces)."""
+    v, f = body.positions.astype(np.float64), body.faces.astype(np.int64)
+    fn = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    vn = B.vertex_normals(v, f)[f].sum(1)
+    return int((np.einsum("ij,ij->i", fn, vn) < 0).sum())
+
+
+def test_smoothing_turns_no_crease_over(detailed, mannequin):
+    assert folds(detailed) <= 10  # the base mesh's own (8 when measured)
+    assert folds(mannequin) <= folds(detailed) + 2
+
+
 def test_detail_removed_where_it_should_and_kept_elsewhere(detailed, mannequin):
     adj = M.adjacency(detailed.faces.astype(np.int64), len(detailed.positions))
     rd, rm = roughness(detailed, adj), roughness(mannequin, adj)
