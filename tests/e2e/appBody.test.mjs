@@ -66,7 +66,7 @@ describe('body choice', { timeout: 900_000 }, () => {
     assert.equal(await bodyName(page), MANNEQUIN, 'the default body');
     assert.equal(await page.evaluate(() => window.__multiact.bodyChoice()), 'mannequin');
     assert.equal(await page.locator('#body-choice').isVisible(), true, 'the Body select is in the model bar');
-    assert.match(await page.locator('label.body-choice').innerText(), /Body/);
+    assert.match(await page.locator('label.body-choice').innerText(), /^body\n/i); // (the label, upper-cased by CSS)
 
     await dragChip(page, 'walk');
     await waitGenerated(page, 1, 300_000);

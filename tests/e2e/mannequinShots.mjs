@@ -19,9 +19,8 @@ try {
   const name = await page.evaluate(() => window.__multiact.bodyName());
   if (name !== 'makehuman-cc0-mannequin') throw new Error(`mannequinShots: the page opened on body "${name}"`);
   await waitGenerated(page, 3, 600_000);
-  // mid-bow (the third chip), playing
+  // as it plays (the demo loops)
   const n = await page.evaluate(() => window.__multiact.numFrames());
-  await page.evaluate((f) => { window.__multiact.viewer.seek(f); window.__multiact.viewer.play(); }, Math.round(n * 0.8));
   await page.waitForTimeout(800);
   await page.screenshot({ path: path.join(OUT, 'ux-mannequin.png'), timeout: 120_000 });
   console.log('wrote reports/screens/ux-mannequin.png at frame', await page.evaluate(() => window.__multiact.frame()), 'of', n);
