@@ -64,6 +64,7 @@ class MACVAEConfig(ModelConfig):
     prev_memory: int = 0         # decoder cross-attention also sees the last k S_p frames (residuals on the anchor)
     prev_memory_gain: float = 1.0  # the residuals are scaled by this before their linear map (train: 25)
     label_memory: bool = False   # decoder cross-attention also sees a token of the action label (noise-free)
+    logvar_init: float = 0.0     # start of every latent log-variance (posterior head, PrevNet, CurrNet); train: -4
     kind: str = field(default="macvae", init=False)
 
     D_MODEL_MULTIPLE: ClassVar[int] = 4  # the layered encoding: two halves of sinusoid pairs
@@ -115,6 +116,14 @@ class MACVAE(nn.Module):
         for emb in (self.curr_lv, self.style_lv):
             if emb is not None:
                 nn.init.zeros_(emb.weight)
+        # logvar_init (issue #15): at 0 every latent starts with sigma 1 against posterior means that
+        # differ by ~0.1 across windows, so z is noise to the decoder, which learns to hold the anchor
+        # (the L1 median); a trained run (macvae17) sat there: pose L1 0.0341 on training windows vs
+        # 0.0356 for a zero residual. At -4 (sigma 0.14) the latent carries the window from step 1.
+        with torch.no_grad():
+            self.enc_lv.bias.fill_(c.logvar_init)
+            self.transition_lv.fill_(c.logvar_init)
+            self.curr_lv.weight.fill_(c.logvar_init)
         # decoder
         self.decoder = L.Decoder(c.dec_layers, d, c.n_heads, c.ff, c.dropout, c.activation)
         self.dec_out = L.TemporalConv(d, c.frame_dim, c.conv_kernel, causal=True)

@@ -288,7 +288,7 @@ def make_config(args, labels: list[str], styles: list[str]):
                         post_residual=args.post_residual and args.seam_offset, prior_loss=args.prior_loss, foot_contact=args.foot_contact,
                         accel_matched=args.accel_matched, kl_ramp=args.kl_ramp,
                         prev_memory=args.prev_memory, prev_memory_gain=args.prev_memory_gain,
-                        label_memory=args.label_memory)
+                        label_memory=args.label_memory, logvar_init=args.logvar_init)
 
 
 def main(argv=None) -> None:
@@ -325,6 +325,9 @@ def main(argv=None) -> None:
                          "against a token norm of 1.8: the decoder could not tell windows apart, issue #15)")
     ap.add_argument("--label-memory", action=flag, default=False,
                     help="MACVAE: the decoder's cross-attention also sees a token of the action label")
+    ap.add_argument("--logvar-init", type=float, default=0.0,
+                    help="MACVAE: start of every latent log-variance (0 = sigma 1, the runs before issue #15 "
+                         "candidate 4; -4 = sigma 0.14, so z carries the window from the first step)")
     ap.add_argument("--warmup-steps", type=int, default=0,
                     help="learning rate ramps linearly from 0 over the first N steps (0 = off)")
     ap.add_argument("--change-weight", type=float, default=1.0,

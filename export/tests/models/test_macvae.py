@@ -265,3 +265,27 @@ def test_prev_memory_sees_the_last_frames_and_masks_frames_before_zero():
     assert float((m.generate(outside, lp, lt, lc, act, st, zp, zc) - base)[0].abs().max()) < 1e-6
     short = m.generate(prev, torch.tensor([2, 3, 1]), lt, lc, act, st, zp, zc)
     assert torch.isfinite(short).all()
+
+
+@pytest.mark.parametrize("init", [0.0, -4.0])
+def test_logvar_init_starts_every_latent_at_that_sigma(init):
+    """logvar_init (issue #15): posterior, PrevNet and CurrNet log-variances start near `init`, so with -4
+    a sample z = mu + sigma * eps is mu to within sigma 0.14 instead of sigma 1 (z was noise to the
+    decoder, which then learned to hold the anchor). Default 0 = the checkpoints before it."""
+    m = tiny(logvar_init=init, use_style=True)
+    prev, lp, lt, lc, act, st, zp, zc = inputs()
+    window = prev.clone()
+    _, post_lv = m.posterior(window, lp, lt, lc, act, act, st)
+    _, prior_lv = m.prior(prev * 0, lp, act, st)  # zero S_p: PrevNet adds only its bias
+    assert torch.allclose(prior_lv, torch.full_like(prior_lv, init) + m.prev_lv.bias.detach()[None, None] *
+                          torch.tensor([1.0, 0.0])[None, :, None], atol=1e-6)
+    sigma = post_lv.mul(0.5).exp().mean().item()
+    assert abs(sigma - torch.tensor(init / 2).exp().item()) < 0.5 * torch.tensor(init / 2).exp().item()
+
+
+def test_logvar_init_is_saved_and_old_configs_load_with_zero(tmp_path):
+    m = tiny(logvar_init=-4.0)
+    assert MACVAEConfig.from_dict(m.config.to_dict()).logvar_init == -4.0
+    old = m.config.to_dict()
+    del old["logvar_init"]
+    assert MACVAEConfig.from_dict(old).logvar_init == 0.0
