@@ -48,8 +48,13 @@ export function distBytes(dir) {
   return acc;
 }
 
-/** A share link of `n` chips made as a user does (drag palette chips, wait until generated). */
-export async function makeLink(browserCtxFactory, url, n) {
+/**
+ * A share link of `n` chips: made as a user does (drag palette chips, wait until generated), or with
+ * byEdit through the app's own edit API (one 'replace' of a timeline cycling the palette's labels at
+ * their default lengths clamped to 40..116 - transition frames, seeds 2000 + i). byEdit is for long
+ * links: with 20 drags, waitGenerated(20) timed out at 600 s in stops 14 and 16 (cause not found).
+ */
+export async function makeLink(browserCtxFactory, url, n, { byEdit = false } = {}) {
   const ctx = await browserCtxFactory();
   const page = await ctx.newPage();
   page.setDefaultTimeout(120e3); // the drags' own waits too (30 s by default)
@@ -64,7 +69,19 @@ export async function makeLink(browserCtxFactory, url, n) {
     if (gen.kind === 'error') return { reason: `the app reports an error: ${gen.text}` };
     const labels = await page.$$eval('.palette-chip', (els) => els.map((e) => e.dataset.label));
     if (labels.length < Math.min(n, 3)) return { reason: `the palette has ${labels.length} labels` };
-    for (let i = 0; i < n; i++) await dragChip(page, labels[i % labels.length]);
+    if (byEdit) {
+      await page.evaluate(({ k, labels }) => {
+        const a = window.__multiact.app;
+        const style = a.manifest.styles.includes('normal') ? 'normal' : a.manifest.styles[0] ?? '';
+        const segments = Array.from({ length: k }, (_, i) => {
+          const label = labels[i % labels.length], d = a.manifest.defaultLengths[label];
+          return { id: `s${i + 1}`, label, style, duration: Math.min(Math.max(d.action, 40), 116 - d.transition), seed: 2000 + i };
+        });
+        a.edit({ kind: 'replace', timeline: { version: 1, modelId: a.manifest.id, segments } });
+      }, { k: n, labels });
+    } else {
+      for (let i = 0; i < n; i++) await dragChip(page, labels[i % labels.length]);
+    }
     await waitGenerated(page, n, 600e3);
     const link = await page.evaluate(() => window.__multiact.shareUrl());
     return { hash: link.slice(link.indexOf('#')) };
@@ -378,7 +395,7 @@ export async function probeModuleStore(page) {
 
 /** A 20-chip link, all generated, first visit (fresh context each run): ms from navigation. */
 export async function twentyChips(browserCtxFactory, url, { runs = 5, log = () => {} } = {}) {
-  const { hash, reason } = await makeLink(browserCtxFactory, url, 20);
+  const { hash, reason } = await makeLink(browserCtxFactory, url, 20, { byEdit: true });
   if (!hash) return { value: null, reason };
   log(`twenty chips: link ${hash.slice(0, 40)}...`);
   const times = [], detail = [];
