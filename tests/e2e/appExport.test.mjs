@@ -125,6 +125,14 @@ describe('export and errors', { timeout: 600_000 }, () => {
     await page.locator('.palette-chip[data-label="stand"]').focus();
     await page.keyboard.press('Enter');
     await waitGenerated(page, 1);
+    // a fixed seed: a new chip's seed is random, and the lowest foot below varied from -0.036 to -0.051 m
+    // across runs (the 1.82 m body's longer legs on the rig's root path; see the bound below)
+    await page.evaluate(() => {
+      const m = window.__multiact, t = m.timeline();
+      t.segments[0].seed = 7;
+      m.app.edit({ kind: 'replace', timeline: t });
+    });
+    await waitGenerated(page, 1);
     const rest = await page.evaluate(() => window.__multiact.smplhReference(1.82)); // not the reference's 1.7 m
     await page.locator('#smplh-file').setInputFiles({ name: 'test_smplh.npz', mimeType: 'application/octet-stream', buffer: smplhTestBody(npy, rest) });
     await page.waitForFunction(() => /test_smplh/.test(window.__multiact.bodyName()), null, { timeout: 30_000 });
