@@ -17,7 +17,7 @@ import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { appReady, dragChip, waitGenerated } from '../tests/e2e/appHelpers.mjs';
+import { appReady, dragChip, replaceWithLabels, waitGenerated } from '../tests/e2e/appHelpers.mjs';
 import { cpuDelta, cpuSnapshot } from './procCpu.mjs';
 
 export function buildApp(root) {
@@ -50,9 +50,9 @@ export function distBytes(dir) {
 
 /**
  * A share link of `n` chips: made as a user does (drag palette chips, wait until generated), or with
- * byEdit through the app's own edit API (one 'replace' of a timeline cycling the palette's labels at
- * their default lengths clamped to 40..116 - transition frames, seeds 2000 + i). byEdit is for long
- * links: with 20 drags, waitGenerated(20) timed out at 600 s in stops 14 and 16 (cause not found).
+ * byEdit through the app's own edit API (replaceWithLabels: the palette's labels in turn, seeds
+ * 2000 + i). byEdit is for long links: with 20 drags, waitGenerated(20) timed out at 600 s in stops 14
+ * and 16 (cause not found).
  */
 export async function makeLink(browserCtxFactory, url, n, { byEdit = false } = {}) {
   const ctx = await browserCtxFactory();
@@ -70,15 +70,7 @@ export async function makeLink(browserCtxFactory, url, n, { byEdit = false } = {
     const labels = await page.$$eval('.palette-chip', (els) => els.map((e) => e.dataset.label));
     if (labels.length < Math.min(n, 3)) return { reason: `the palette has ${labels.length} labels` };
     if (byEdit) {
-      await page.evaluate(({ k, labels }) => {
-        const a = window.__multiact.app;
-        const style = a.manifest.styles.includes('normal') ? 'normal' : a.manifest.styles[0] ?? '';
-        const segments = Array.from({ length: k }, (_, i) => {
-          const label = labels[i % labels.length], d = a.manifest.defaultLengths[label];
-          return { id: `s${i + 1}`, label, style, duration: Math.min(Math.max(d.action, 40), 116 - d.transition), seed: 2000 + i };
-        });
-        a.edit({ kind: 'replace', timeline: { version: 1, modelId: a.manifest.id, segments } });
-      }, { k: n, labels });
+      await replaceWithLabels(page, Array.from({ length: n }, (_, i) => labels[i % labels.length]), 2000);
     } else {
       for (let i = 0; i < n; i++) await dragChip(page, labels[i % labels.length]);
     }

@@ -27,6 +27,23 @@ export async function reorderChip(page, from, to) {
   await page.mouse.up();
 }
 
+/**
+ * Replaces the timeline with one chip per label through the app's edit API: style "normal" where the
+ * bundle has it, each action at its default length clamped to 40..116 - transition frames, chip i
+ * seeded `seed0 + i` (the filmstrips' and the bench's fixed timelines).
+ */
+export async function replaceWithLabels(page, labels, seed0) {
+  await page.evaluate(({ labels, seed0 }) => {
+    const a = window.__multiact.app;
+    const style = a.manifest.styles.includes('normal') ? 'normal' : a.manifest.styles[0] ?? '';
+    const segments = labels.map((label, i) => {
+      const d = a.manifest.defaultLengths[label];
+      return { id: `s${i + 1}`, label, style, duration: Math.min(Math.max(d.action, 40), 116 - d.transition), seed: seed0 + i };
+    });
+    a.edit({ kind: 'replace', timeline: { version: 1, modelId: a.manifest.id, segments } });
+  }, { labels, seed0 });
+}
+
 /** Waits until every chip of the timeline is generated; returns the wait (ms). */
 export async function waitGenerated(page, n, timeout = 120_000) {
   const t0 = Date.now();

@@ -11,7 +11,7 @@
 import fs from 'node:fs';
 import path from 'node:path';
 import { frames, loadFinishCpu, ROOT, startApp } from './harness.mjs';
-import { openFresh, waitGenerated } from './appHelpers.mjs';
+import { openFresh, replaceWithLabels, waitGenerated } from './appHelpers.mjs';
 
 const OUT = path.resolve(process.argv[2] ?? path.join(ROOT, 'reports/screens'));
 fs.mkdirSync(OUT, { recursive: true });
@@ -25,16 +25,7 @@ const { mod, bodyBytes } = await loadFinishCpu('multiact-timeline-filmstrip');
 const app = await startApp({ viewport: { width: 1280, height: 860 } });
 try {
   const { page, errors } = await openFresh(app);
-  await page.evaluate((labels) => {
-    const a = window.__multiact.app;
-    const t = { version: 1, modelId: a.manifest.id, segments: [] };
-    labels.forEach((l, i) => {
-      const d = a.manifest.defaultLengths[l];
-      t.segments.push({ id: `s${i + 1}`, label: l, style: a.manifest.styles.includes('normal') ? 'normal' : a.manifest.styles[0] ?? '',
-        duration: Math.min(Math.max(d.action, 40), 116 - d.transition), seed: 1500 + i });
-    });
-    a.edit({ kind: 'replace', timeline: t });
-  }, want);
+  await replaceWithLabels(page, want, 1500);
   await waitGenerated(page, want.length, 600_000);
   await page.addStyleTag({ content: '#now, .model-bar { visibility: hidden !important; }' });
   // full quality, as a GPU draws it (with software WebGL the viewer waits to be asked)
