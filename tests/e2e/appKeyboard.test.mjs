@@ -62,7 +62,10 @@ describe('keyboard and accessibility', { timeout: 600_000 }, () => {
     assert.deepEqual((await page.evaluate(() => window.__multiact.timeline().segments)).map((s) => s.label), order0);
     assert.equal(await page.$$eval('.palette-chip[tabindex="0"]', (e) => e.length), 1, 'the palette is one Tab stop');
 
-    // Tab from the palette to the timeline: a handful of stops, none of them invisible.
+    // Tab from the palette to the timeline: a handful of stops, none of them invisible. Wait for the
+    // motion first: the transport (play, frame steps, scrub) is disabled, and so out of the Tab order,
+    // until the first step arrives, and a count taken before that depends on the machine's speed.
+    await waitGenerated(page, 3);
     let tabs = 0;
     let f;
     const stops = [];
@@ -76,8 +79,10 @@ describe('keyboard and accessibility', { timeout: 600_000 }, () => {
     } while (!f.chip && tabs < 40);
     t.diagnostic(`palette -> timeline in ${tabs} Tabs: ${stops.join(' > ')}`);
     assert.ok(f.chip, 'Tab never reached the timeline');
-    assert.ok(tabs <= 12, `${tabs} Tabs from the palette to the timeline`);
-    await waitGenerated(page, 3);
+    // view, camera reset, Full quality, play, previous/next frame, scrub, loop, speed, follow, the four
+    // clean-up switches, the timeline's scrub strip, then the chip: 16 (it was 35 before issue #19).
+    assert.ok(tabs <= 16, `${tabs} Tabs from the palette to the timeline: ${stops.join(' > ')}`);
+    assert.equal(new Set(stops).size + 4 - 1, stops.length, `each stop but the clean-up switches is met once: ${stops.join(' > ')}`);
 
     // Arrows within the timeline; Alt+Right and Alt+Left move the chip and keep focus on it.
     const segs = () => page.evaluate(() => window.__multiact.timeline().segments);
