@@ -3,6 +3,9 @@
     python -m export bundle --macvae runs/macvae/ckpt.pt --actor runs/actor/ckpt.pt \
         --corpus export/.cache/corpus [--out public/models] [--fixtures tests/fixtures]
     python -m export bundle --dev export/.cache/devbundle     # untrained pair for wiring the page
+    python -m export bundle --replace actor --actor runs/actor/ckpt.pt [--out public/models]
+        # one model of an existing bundle from a new checkpoint; the other model, the body and the
+        # corpus statistics stay as they are (replace_model)
     (a BABEL-trained checkpoint: python -m export babel-bundle, export/onnx/babel_bundle.py)
 
 Corpus statistics (default lengths per label, (prev, next) pairs with counts, the neutral pose) come
@@ -14,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import shutil
 from dataclasses import dataclass
 
@@ -315,6 +319,63 @@ def write_bundle(out_dir: str, macvae_ckpt: str, actor_ckpt: str, stats: BundleS
     return m
 
 
+def replace_model(out_dir: str, kind: str, ckpt: str, fixtures_dir: str | None, fast: bool = True) -> dict:
+    """Re-export the bundle's `kind` model ("actor" or "macvae") from `ckpt` and keep everything else:
+    the other ONNX file, the body, the statistics and the id. The manifest's entry for `kind` is
+    rewritten from the new file (sha256, bytes, config, inputs, outputs); with a MACVAE, pairs_seen
+    follows its training record; trained_on's count for that model follows it too. The new model must
+    have the bundle's labels and styles. Parity and the fixture are taken against the plain PyTorch model."""
+    from ..models import load_checkpoint
+    if kind not in ("actor", "macvae"):
+        raise ValueError(f"bundle.replace_model: kind must be 'actor' or 'macvae', got {kind!r}")
+    path_m = os.path.join(out_dir, "manifest.json")
+    if not os.path.isfile(path_m):
+        raise FileNotFoundError(f"bundle.replace_model: no manifest.json in {out_dir} to replace a model of")
+    before = check_manifest(out_dir)
+    if before:
+        raise RuntimeError(f"bundle.replace_model: the bundle in {out_dir} fails its check before the change: {before}")
+    with open(path_m) as f:
+        m = json.load(f)
+    model, cfg = load_checkpoint(ckpt)
+    if cfg.kind != kind:
+        raise ValueError(f"bundle.replace_model: {ckpt} holds a {cfg.kind} model, expected {kind}")
+    if list(cfg.labels) != m["labels"] or list(cfg.styles) != m["styles"]:
+        raise ValueError(f"bundle.replace_model: {ckpt}'s labels/styles differ from the bundle's "
+                         f"({len(cfg.labels)}/{len(cfg.styles)} vs {len(m['labels'])}/{len(m['styles'])})")
+    i = next((k for k, e in enumerate(m["models"]) if e["kind"] == kind), None)
+    if i is None:
+        raise ValueError(f"bundle.replace_model: the bundle in {out_dir} has no {kind} model to replace")
+    file_name = m["models"][i]["file"]
+    path = os.path.join(out_dir, file_name)
+    tmp = path + ".new"
+    graph = model
+    if fast:
+        from .fast_attention import fast_model
+        graph = fast_model(model).eval()
+    onnx_export.export(graph, tmp)
+    err = onnx_export.parity(model, tmp, batches=(1, 3, 1, 3))
+    if err > 1e-4:
+        os.remove(tmp)
+        raise RuntimeError(f"bundle.replace_model: {kind} ONNX differs from PyTorch by {err}")
+    os.replace(tmp, path)
+    print(f"{path}: {os.path.getsize(path)} bytes, {'fast' if fast else 'plain'} graph, "
+          f"parity vs plain PyTorch {err:.2e} (batches 1, 3, 1, 3)")
+    m["models"][i] = model_entry(path, cfg, file_name)
+    rec = _training_record(ckpt)
+    if kind == "macvae" and rec.get("pairs"):
+        m["pairs_seen"] = pairs_seen(rec["pairs"], rec.get("pairs_synthetic") or {})
+    if "train_examples" in rec:
+        what = r"(MACVAE on )\d+( training windows)" if kind == "macvae" else r"(ACTOR on )\d+( single-action)"
+        m["trained_on"] = re.sub(what, lambda g: f"{g.group(1)}{rec['train_examples']}{g.group(2)}", m["trained_on"])
+    write_manifest(out_dir, m)
+    if fixtures_dir:
+        onnx_export.write_fixture(model, path, os.path.join(fixtures_dir, f"{kind}_step.json"))
+    problems = check_manifest(out_dir)
+    if problems:
+        raise RuntimeError(f"bundle.replace_model: manifest check failed: {problems}")
+    return m
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(prog="python -m export bundle", description=__doc__.split("\n")[0])
     ap.add_argument("--dev", help="write an untrained dev bundle into this folder and stop")
@@ -327,7 +388,16 @@ def main(argv=None) -> None:
     ap.add_argument("--id", default="bandai-namco-default")
     ap.add_argument("--plain", action="store_true", help="export the plain decoder instead of the fast form")
     ap.add_argument("--window-kind", choices=["phase", "junction"], help="corpus windows that count for the stats")
+    ap.add_argument("--replace", choices=["actor", "macvae"],
+                    help="re-export only this model of the bundle in --out from its checkpoint (--actor or --macvae)")
     args = ap.parse_args(argv)
+    if args.replace:
+        ckpt = args.actor if args.replace == "actor" else args.macvae
+        if not ckpt:
+            ap.error(f"--replace {args.replace} needs --{args.replace} CKPT")
+        m = replace_model(args.out, args.replace, ckpt, args.fixtures, fast=not args.plain)
+        print(f"replaced {args.replace} in {os.path.join(args.out, 'manifest.json')}: {m['trained_on']}")
+        return
     if args.dev:
         m = write_dev_bundle(args.dev, args.body)
         print(f"dev bundle in {args.dev}: {[e['file'] for e in m['models']]}")

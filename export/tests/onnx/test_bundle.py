@@ -116,3 +116,52 @@ def test_pairs_seen_say_real_or_synthetic():
     assert by[("stand", "bow")] == {"prev": "stand", "next": "bow", "count": 6, "real": 5, "synthetic": 1}
     assert by[("bow", "walk")]["real"] == 0 and by[("bow", "walk")]["synthetic"] == 3
     assert by[("walk", "walk")]["synthetic"] == 0
+
+
+def test_replace_model_swaps_one_model_and_keeps_the_rest(tiny_bundle, tmp_path):
+    import shutil
+    from export.models import save_checkpoint
+    d, m = tiny_bundle
+    copy = tmp_path / "swap"
+    shutil.copytree(d, copy)
+    mac_bytes = (copy / "macvae.onnx").read_bytes()
+    old_actor = next(e for e in m["models"] if e["kind"] == "actor")
+    torch.manual_seed(1)
+    common = dict(labels=LABELS, styles=["calm"], d_model=16, n_heads=2, enc_layers=1, dec_layers=1, ff=32)
+    ckpt = tmp_path / "actor.pt"
+    save_checkpoint(str(ckpt), Actor(ActorConfig(**common, foot_contact=True)), {"data": {"train_examples": 77}})
+    fixtures = tmp_path / "fixtures"
+    fixtures.mkdir()
+    new = bundle.replace_model(str(copy), "actor", str(ckpt), str(fixtures))
+    assert bundle.check_manifest(str(copy)) == []
+    assert (copy / "macvae.onnx").read_bytes() == mac_bytes
+    actor = next(e for e in new["models"] if e["kind"] == "actor")
+    assert actor["sha256"] != old_actor["sha256"] and actor["config"]["foot_contact"] is True
+    assert next(e for e in new["models"] if e["kind"] == "macvae") == next(e for e in m["models"] if e["kind"] == "macvae")
+    assert {k: v for k, v in new.items() if k != "models"} == {k: v for k, v in m.items() if k != "models"}
+    assert (fixtures / "actor_step.json").is_file()
+    # a checkpoint of the wrong kind or with other labels is refused, and the bundle is left as it was
+    wrong = tmp_path / "wrong.pt"
+    save_checkpoint(str(wrong), Actor(ActorConfig(**{**common, "labels": ["walk", "run"]})))
+    with pytest.raises(ValueError, match="labels/styles differ"):
+        bundle.replace_model(str(copy), "actor", str(wrong), None)
+    with pytest.raises(ValueError, match="expected macvae"):
+        bundle.replace_model(str(copy), "macvae", str(ckpt), None)
+    assert bundle.check_manifest(str(copy)) == [] and json.loads((copy / "manifest.json").read_text()) == new
+
+
+def test_replace_model_updates_the_count_in_trained_on(tiny_bundle, tmp_path):
+    import shutil
+    from export.models import save_checkpoint
+    d, _ = tiny_bundle
+    copy = tmp_path / "swap2"
+    shutil.copytree(d, copy)
+    mpath = copy / "manifest.json"
+    man = json.loads(mpath.read_text())
+    man["trained_on"] = "data: MACVAE on 5550 training windows [S_p, T, S_c], ACTOR on 5130 single-action training crops"
+    bundle.write_manifest(str(copy), man)
+    common = dict(labels=LABELS, styles=["calm"], d_model=16, n_heads=2, enc_layers=1, dec_layers=1, ff=32)
+    ckpt = tmp_path / "a.pt"
+    save_checkpoint(str(ckpt), Actor(ActorConfig(**common)), {"data": {"train_examples": 4321}})
+    new = bundle.replace_model(str(copy), "actor", str(ckpt), None)
+    assert new["trained_on"] == "data: MACVAE on 5550 training windows [S_p, T, S_c], ACTOR on 4321 single-action training crops"
