@@ -6,7 +6,8 @@
  *   the last frame of the step; the row's label gives the seam jump (mean joint, cm), the pelvis travel
  *   over the step's action (m) and the highest ankle lift above its lowest level in the step (cm).
  * Writes timeline-filmstrip.png and timeline-filmstrip.json (the same figures) into the out folder.
- * Run: node tests/e2e/timelineFilmstrip.mjs [outDir]   (default reports/screens)
+ * Run: node tests/e2e/timelineFilmstrip.mjs [outDir] [label,label,...]   (default reports/screens and the
+ *   timeline above; another list, e.g. walk,wave-right-hand,bow,kick,run, puts ACTOR's first step on a walk)
  */
 import fs from 'node:fs';
 import path from 'node:path';
@@ -16,7 +17,7 @@ import { openFresh, replaceWithLabels, waitGenerated } from './appHelpers.mjs';
 const OUT = path.resolve(process.argv[2] ?? path.join(ROOT, 'reports/screens'));
 fs.mkdirSync(OUT, { recursive: true });
 const manifest = JSON.parse(fs.readFileSync(path.join(ROOT, 'public/models/manifest.json'), 'utf8'));
-const want = ['stand', 'wave-right-hand', 'walk', 'bow', 'run', 'kick', 'stand'];
+const want = process.argv[3] ? process.argv[3].split(',') : ['stand', 'wave-right-hand', 'walk', 'bow', 'run', 'kick', 'stand'];
 const missing = want.filter((l) => !manifest.labels.includes(l));
 if (missing.length) throw new Error(`timelineFilmstrip: the bundle lacks labels ${missing.join(', ')}`);
 
@@ -78,7 +79,7 @@ try {
     const fg = figures[i];
     rows.push({ title: `${i + 1}. ${want[i]}${fg.seam_jump_cm === null ? ' (ACTOR)' : `: seam jump ${fg.seam_jump_cm} cm`}, pelvis travel ${fg.action_pelvis_travel_m} m, ankle lift ${fg.ankle_lift_cm} cm`, tiles });
   }
-  const png = await page.evaluate(async (rows) => {
+  const png = await page.evaluate(async ([rows, heading]) => {
     const load = (s) => new Promise((res, rej) => { const i = new Image(); i.onload = () => res(i); i.onerror = rej; i.src = `data:image/png;base64,${s}`; });
     const tw = 220, th = 400, head = 30, lab = 40;
     const c = document.createElement('canvas');
@@ -86,7 +87,7 @@ try {
     const g = c.getContext('2d');
     g.fillStyle = '#fff'; g.fillRect(0, 0, c.width, c.height);
     g.fillStyle = '#222'; g.font = '16px sans-serif';
-    g.fillText('stand -> wave -> walk -> bow -> run -> kick -> stand, as generated (no finishing), side view', 8, 20);
+    g.fillText(heading, 8, 20);
     for (let r = 0; r < rows.length; r++) {
       const y = head + r * (th + lab);
       g.fillStyle = '#111'; g.font = '13px sans-serif'; g.fillText(rows[r].title, 6, y + 15);
@@ -98,7 +99,7 @@ try {
       }
     }
     return c.toDataURL('image/png').split(',')[1];
-  }, rows);
+  }, [rows, `${want.join(' -> ')}, as generated (no finishing), side view`]);
   fs.writeFileSync(path.join(OUT, 'timeline-filmstrip.png'), Buffer.from(png, 'base64'));
   fs.writeFileSync(path.join(OUT, 'timeline-filmstrip.json'), JSON.stringify({ labels: want, bundle: manifest.id, figures }, null, 1) + '\n');
   console.log(JSON.stringify(figures));
