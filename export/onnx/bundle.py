@@ -278,6 +278,22 @@ def write_dev_bundle(out_dir: str, body_path: str) -> dict:
     return m
 
 
+def _export_checked(model, kind: str, path: str, fast: bool, shown: str | None = None) -> float:
+    """Export `model` to `path` (its exact fast form with `fast`) and check it against the plain PyTorch
+    model (batches 1, 3, 1, 3); raises past 1e-4. Prints the file as `shown` (default `path`)."""
+    graph = model
+    if fast:
+        from .fast_attention import fast_model
+        graph = fast_model(model).eval()
+    onnx_export.export(graph, path)
+    err = onnx_export.parity(model, path, batches=(1, 3, 1, 3))
+    if err > 1e-4:
+        raise RuntimeError(f"bundle: {kind} ONNX differs from PyTorch by {err}")
+    print(f"{shown or path}: {os.path.getsize(path)} bytes, {'fast' if fast else 'plain'} graph, "
+          f"parity vs plain PyTorch {err:.2e} (batches 1, 3, 1, 3)")
+    return err
+
+
 def write_bundle(out_dir: str, macvae_ckpt: str, actor_ckpt: str, stats: BundleStats, body_path: str,
                  fixtures_dir: str | None, bundle_id: str, fast: bool = True) -> dict:
     """Export both checkpoints, write the manifest and the parity fixtures.
@@ -292,16 +308,7 @@ def write_bundle(out_dir: str, macvae_ckpt: str, actor_ckpt: str, stats: BundleS
         if cfg.kind != kind:
             raise ValueError(f"bundle: {ckpt} holds a {cfg.kind} model, expected {kind}")
         path = os.path.join(out_dir, f"{kind}.onnx")
-        graph = model
-        if fast:
-            from .fast_attention import fast_model
-            graph = fast_model(model).eval()
-        onnx_export.export(graph, path)
-        err = onnx_export.parity(model, path, batches=(1, 3, 1, 3))
-        if err > 1e-4:
-            raise RuntimeError(f"bundle: {kind} ONNX differs from PyTorch by {err}")
-        print(f"{path}: {os.path.getsize(path)} bytes, {'fast' if fast else 'plain'} graph, "
-              f"parity vs plain PyTorch {err:.2e} (batches 1, 3, 1, 3)")
+        _export_checked(model, kind, path, fast)
         entries.append((path, cfg, f"{kind}.onnx"))
         loaded.append((kind, model, path))
     body_in_bundle = os.path.join(out_dir, "body.bin")
@@ -347,19 +354,14 @@ def replace_model(out_dir: str, kind: str, ckpt: str, fixtures_dir: str | None, 
         raise ValueError(f"bundle.replace_model: the bundle in {out_dir} has no {kind} model to replace")
     file_name = m["models"][i]["file"]
     path = os.path.join(out_dir, file_name)
-    tmp = path + ".new"
-    graph = model
-    if fast:
-        from .fast_attention import fast_model
-        graph = fast_model(model).eval()
-    onnx_export.export(graph, tmp)
-    err = onnx_export.parity(model, tmp, batches=(1, 3, 1, 3))
-    if err > 1e-4:
-        os.remove(tmp)
-        raise RuntimeError(f"bundle.replace_model: {kind} ONNX differs from PyTorch by {err}")
+    tmp = path + ".new"  # the bundle keeps its file until the new one passes parity
+    try:
+        _export_checked(model, kind, tmp, fast, shown=path)
+    except Exception:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
     os.replace(tmp, path)
-    print(f"{path}: {os.path.getsize(path)} bytes, {'fast' if fast else 'plain'} graph, "
-          f"parity vs plain PyTorch {err:.2e} (batches 1, 3, 1, 3)")
     m["models"][i] = model_entry(path, cfg, file_name)
     rec = _training_record(ckpt)
     if kind == "macvae" and rec.get("pairs"):

@@ -2,12 +2,13 @@
 
 import json
 import os
+import shutil
 
 import pytest
 import torch
 
 from export import paths
-from export.models import Actor, ActorConfig, MACVAE, MACVAEConfig
+from export.models import Actor, ActorConfig, MACVAE, MACVAEConfig, save_checkpoint
 from export.onnx import bundle
 from export.onnx import onnx_export as ox
 
@@ -16,6 +17,7 @@ pytestmark = pytest.mark.usefixtures("one_thread")  # conftest.py
 
 REPO = str(paths.REPO)
 LABELS = ["walk", "kick"]
+TINY = dict(labels=LABELS, styles=["calm"], d_model=16, n_heads=2, enc_layers=1, dec_layers=1, ff=32)
 
 
 def stats(**kw):
@@ -31,8 +33,7 @@ def stats(**kw):
 def tiny_bundle(tmp_path_factory):
     d = tmp_path_factory.mktemp("bundle")
     torch.manual_seed(0)
-    common = dict(labels=LABELS, styles=["calm"], d_model=16, n_heads=2, enc_layers=1, dec_layers=1, ff=32)
-    act, mac = Actor(ActorConfig(**common)), MACVAE(MACVAEConfig(**common))
+    act, mac = Actor(ActorConfig(**TINY)), MACVAE(MACVAEConfig(**TINY))
     ox.export(act, str(d / "actor.onnx"))
     ox.export(mac, str(d / "macvae.onnx"))
     (d / "body.bin").write_bytes(b"MABD" + bytes(60))
@@ -63,7 +64,6 @@ def test_manifest_fields(tiny_bundle):
 def test_sha_and_bytes_match_and_tampering_is_caught(tiny_bundle, tmp_path):
     d, _ = tiny_bundle
     assert bundle.check_manifest(str(d)) == []
-    import shutil
     copy = tmp_path / "copy"
     shutil.copytree(d, copy)
     with open(copy / "actor.onnx", "ab") as f:
@@ -119,17 +119,14 @@ def test_pairs_seen_say_real_or_synthetic():
 
 
 def test_replace_model_swaps_one_model_and_keeps_the_rest(tiny_bundle, tmp_path):
-    import shutil
-    from export.models import save_checkpoint
     d, m = tiny_bundle
     copy = tmp_path / "swap"
     shutil.copytree(d, copy)
     mac_bytes = (copy / "macvae.onnx").read_bytes()
     old_actor = next(e for e in m["models"] if e["kind"] == "actor")
     torch.manual_seed(1)
-    common = dict(labels=LABELS, styles=["calm"], d_model=16, n_heads=2, enc_layers=1, dec_layers=1, ff=32)
     ckpt = tmp_path / "actor.pt"
-    save_checkpoint(str(ckpt), Actor(ActorConfig(**common, foot_contact=True)), {"data": {"train_examples": 77}})
+    save_checkpoint(str(ckpt), Actor(ActorConfig(**TINY, foot_contact=True)), {"data": {"train_examples": 77}})
     fixtures = tmp_path / "fixtures"
     fixtures.mkdir()
     new = bundle.replace_model(str(copy), "actor", str(ckpt), str(fixtures))
@@ -142,7 +139,7 @@ def test_replace_model_swaps_one_model_and_keeps_the_rest(tiny_bundle, tmp_path)
     assert (fixtures / "actor_step.json").is_file()
     # a checkpoint of the wrong kind or with other labels is refused, and the bundle is left as it was
     wrong = tmp_path / "wrong.pt"
-    save_checkpoint(str(wrong), Actor(ActorConfig(**{**common, "labels": ["walk", "run"]})))
+    save_checkpoint(str(wrong), Actor(ActorConfig(**{**TINY, "labels": ["walk", "run"]})))
     with pytest.raises(ValueError, match="labels/styles differ"):
         bundle.replace_model(str(copy), "actor", str(wrong), None)
     with pytest.raises(ValueError, match="expected macvae"):
@@ -151,8 +148,6 @@ def test_replace_model_swaps_one_model_and_keeps_the_rest(tiny_bundle, tmp_path)
 
 
 def test_replace_model_updates_the_count_in_trained_on(tiny_bundle, tmp_path):
-    import shutil
-    from export.models import save_checkpoint
     d, _ = tiny_bundle
     copy = tmp_path / "swap2"
     shutil.copytree(d, copy)
@@ -160,8 +155,7 @@ def test_replace_model_updates_the_count_in_trained_on(tiny_bundle, tmp_path):
     man = json.loads(mpath.read_text())
     man["trained_on"] = "data: MACVAE on 5550 training windows [S_p, T, S_c], ACTOR on 5130 single-action training crops"
     bundle.write_manifest(str(copy), man)
-    common = dict(labels=LABELS, styles=["calm"], d_model=16, n_heads=2, enc_layers=1, dec_layers=1, ff=32)
     ckpt = tmp_path / "a.pt"
-    save_checkpoint(str(ckpt), Actor(ActorConfig(**common)), {"data": {"train_examples": 4321}})
+    save_checkpoint(str(ckpt), Actor(ActorConfig(**TINY)), {"data": {"train_examples": 4321}})
     new = bundle.replace_model(str(copy), "actor", str(ckpt), None)
     assert new["trained_on"] == "data: MACVAE on 5550 training windows [S_p, T, S_c], ACTOR on 4321 single-action training crops"
