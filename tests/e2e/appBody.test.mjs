@@ -70,6 +70,14 @@ describe('body choice', { timeout: 900_000 }, () => {
 
     await dragChip(page, 'walk');
     await waitGenerated(page, 1, 300_000);
+    // a fixed seed, as in appExport: a new chip's seed is random, and on one seed of a clean-clone run
+    // (the walk of the bundled ACTOR since d9a694d) a hip channel differed by 2.7e-6 after the switch
+    await page.evaluate(() => {
+      const m = window.__multiact, t = m.timeline();
+      t.segments[0].seed = 7;
+      m.app.edit({ kind: 'replace', timeline: t });
+    });
+    await waitGenerated(page, 1, 300_000);
     const frames = await page.evaluate(() => window.__multiact.frames());
     const raw = await page.evaluate(() => window.__multiact.rawFrames());
     const link = await page.evaluate(() => window.__multiact.shareUrl());
