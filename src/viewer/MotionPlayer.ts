@@ -58,7 +58,9 @@ export class MotionPlayer {
   /** Fractional frame position of the clock. */
   get position(): number { return this.pos; }
   /** Integer frame shown (floor of the position). */
-  get frame(): number { return Math.floor(this.pos + EPS); }
+  // (clamped: a position within EPS below the end, e.g. 42.9999999 of 43 frames, would round to a
+  // frame past the last one, and reading it gave NaN rotations)
+  get frame(): number { return Math.min(Math.floor(this.pos + EPS), Math.max(0, this.count - 1)); }
   get time(): number { return this.pos / this.fps; }
   get duration(): number { return this.count / this.fps; }
   get atEnd(): boolean { return this.count > 0 && !this.loop && !this.ranged && this.pos >= this.count - 1; }
@@ -200,11 +202,12 @@ export class MotionPlayer {
       const a = this.rangeStart, end = Math.min(this.rangeEnd, this.count);
       // from outside the range (a seek away from it): to its start; at its end, wrap (frame end-1 is
       // shown for one frame period first, as at a loop's end)
+      // (within EPS of the end counts as the end: the shown frame rounds up there)
       if (this.pos < a || this.pos >= end) p = a;
-      else if (p >= end) { p = a + (p - end); if (p >= end) p = a; }
+      else if (p >= end - EPS) { p = a + (p - end); if (p >= end - EPS || p < a) p = a; }
     } else if (this.loop) {
       // Frame `last` is shown for one frame period before wrapping to 0.
-      if (p >= this.count) p %= this.count;
+      if (p >= this.count - EPS) { p %= this.count; if (p >= this.count - EPS) p = 0; }
     } else if (p >= last) {
       p = last;
       if (!this.endedSent) { this.pos = p; this.notifyFrame(); this.endedSent = true; this.emit('ended'); return; }
@@ -218,7 +221,7 @@ export class MotionPlayer {
    * as [i0, i1, t]. Between the last frame and frame 0 of a loop there is no blend (a cut).
    */
   blendFrames(out: Float64Array | number[]): void {
-    const i0 = Math.floor(this.pos + EPS);
+    const i0 = this.frame;
     let i1 = i0 + 1;
     let t = Math.max(0, this.pos - i0);
     if (i1 >= this.count || (this.ranged && i1 >= this.rangeEnd)) { i1 = i0; t = 0; }

@@ -151,7 +151,8 @@ export async function startApp(opts = {}) {
       const page = given ?? await this.newPage();
       const errors = [];
       page.on('console', (m) => { if (m.type() === 'error') errors.push(`console.error: ${m.text()}`); });
-      page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
+      // (the message alone is what tests compare; the stack goes to stderr, to find where it came from)
+      page.on('pageerror', (e) => { errors.push(`pageerror: ${e.message}`); console.error(`[pageerror] ${e.stack ?? e.message}`); });
       page.on('requestfailed', (r) => errors.push(`requestfailed: ${r.url()} ${r.failure()?.errorText}`));
       await page.goto(server.url + query, { waitUntil: 'load' });
       if (waitReady) await hookReady(page);
@@ -177,6 +178,22 @@ export async function screenshot(page, name, o = {}) {
 /** Wait `n` animation frames in the page (the render loop has run at least that often). */
 export function frames(page, n = 2) {
   return page.evaluate((k) => new Promise((res) => { let i = 0; const f = () => (++i >= k ? res() : requestAnimationFrame(f)); requestAnimationFrame(f); }), n);
+}
+
+/**
+ * Wait until the viewer has drawn a frame after draw count `after` (window.__multiact.viewer.drawCount;
+ * null: asks for a draw of the page as it is now and waits for it),
+ * then two more display frames so that it is composited. Returns the draw count it saw. A plain
+ * frames(page, n) is not enough: the page holds its first draw until the generator starts (at most
+ * 1 s, viewer.holdDrawing), and under load that outlasted 3 display frames (a screenshot then showed no body).
+ */
+export async function drawnAfter(page, after = null) {
+  if (after === null) { // a draw of the page as it is now
+    after = await page.evaluate(() => { window.__multiact.viewer.requestRender(); return window.__multiact.viewer.drawCount; });
+  }
+  await page.waitForFunction((n) => window.__multiact.viewer.drawCount > n, after, { timeout: waitMs(60_000) });
+  await frames(page, 2);
+  return page.evaluate(() => window.__multiact.viewer.drawCount);
 }
 
 /** Dispatch a real drop event carrying `bytes` as a File named `name` onto `selector`. */

@@ -7,7 +7,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, it } from 'node:test';
-import { decodePng, diffPixels, dropFile, frames, ROOT, startApp } from './harness.mjs';
+import { decodePng, diffPixels, drawnAfter, dropFile, ROOT, startApp } from './harness.mjs';
 
 const FIXTURE = path.join(ROOT, 'tests/fixtures/amass_walk_30fps.npz');
 
@@ -31,14 +31,14 @@ describe('viewer page', { timeout: 360_000 }, () => {
 
   it('draws the body in its rest pose with no console errors', async (t) => {
     const { page, errors } = await app.open('?demo=0'); // (the body in its rest pose: no demo timeline)
-    await frames(page, 3);
+    const drawn = await drawnAfter(page);
     const box = await page.evaluate(() => window.__multiact.bodyScreenBox());
     assert.ok(box && box.width > 20 && box.height > 60, `body screen box too small: ${JSON.stringify(box)}`);
     const canvas = await page.locator('canvas.viewer-canvas').boundingBox();
     const rect = { x: box.x + canvas.x, y: box.y + canvas.y, width: box.width, height: box.height };
     const shown = decodePng(await app.screenshot(page, 'rest-pose'));
     await page.evaluate(() => window.__multiact.setBodyVisible(false));
-    await frames(page, 3);
+    await drawnAfter(page, drawn);
     const hidden = decodePng(await app.screenshot(page, 'rest-pose-hidden'));
     await page.evaluate(() => window.__multiact.setBodyVisible(true));
     const d = diffPixels(shown, hidden, rect);

@@ -173,4 +173,37 @@ describe('MotionPlayer', () => {
     expect(() => p.advance(-1)).toThrow(/MotionPlayer.advance: dt/);
     expect(p.numFrames).toBe(0);
   });
+
+  it('never names a frame past the last one, within rounding of the end (loop and range)', () => {
+    // A position a hair below the end (42.999999999 of 43 frames) rounded up to frame 43: the viewer
+    // then read one frame past the player's buffer and threw "6D row has norm NaN at offset 13545"
+    // (43 * 315, CI of stop 25, the phone test). Reached by an advance that ends just short of the end.
+    const hair = (1 - 1e-9) / 20; // one frame period less 1e-9 frames, at 20 fps
+    const out = [0, 0, 0];
+    const loop = new MotionPlayer({ loop: true });
+    loop.setFrames(frames(43));
+    loop.seek(42); loop.play(); loop.advance(hair);
+    loop.blendFrames(out);
+    expect(loop.frame).toBeLessThan(43);
+    expect(out[0]).toBeLessThan(43);
+    expect(out[1]).toBeLessThan(43);
+    for (let i = 0; i < 2000; i++) { // many periods at odd display rates: always inside [0, 43)
+      loop.advance(i % 3 === 0 ? 1 / 60 : i % 3 === 1 ? hair : 0.0173);
+      loop.blendFrames(out);
+      expect(loop.frame >= 0 && loop.frame < 43 && out[0] < 43 && out[1] < 43).toBe(true);
+    }
+    const ranged = new MotionPlayer({ loop: false });
+    ranged.setFrames(frames(60));
+    ranged.setRange(40, 50);
+    ranged.seek(49); ranged.play(); ranged.advance(hair);
+    ranged.blendFrames(out);
+    expect(ranged.frame).toBeGreaterThanOrEqual(40);
+    expect(ranged.frame).toBeLessThan(50);
+    expect(out[1]).toBeLessThan(50);
+    const clamp = new MotionPlayer({ loop: true }); // the end of the motion ends the range
+    clamp.setFrames(frames(43));
+    clamp.setRange(30, 80);
+    clamp.seek(42); clamp.play(); clamp.advance(hair);
+    expect(clamp.frame).toBeLessThan(43);
+  });
 });
