@@ -146,7 +146,13 @@ if (process.argv[1] === fileURLToPath(import.meta.url)) {
   // a partial run (--skip) replaces only the official rows of the runtimes it measured
   const fresh = new Set(res.rows.map((r) => r.runtime));
   report.rows = [...(report.rows ?? []).filter((r) => r.model !== 'official' || !fresh.has(r.runtime)), ...res.rows];
-  report.notes = [...(report.notes ?? []).filter((n) => !String(n).startsWith('official: ')), ...res.notes.map((n) => `official: ${n}`)];
+  // its notes replace the official ones only after a full run: a partial run keeps what the skipped
+  // runtimes said (e.g. the WebGPU line) and says which rows it measured, when, under what load
+  const skipped = opt('--skip', '');
+  const said = res.notes.map((n) => `official: ${n}`);
+  if (skipped) said.push(`official: ${[...fresh].join(', ')} rows measured ${new Date().toISOString()} (load average ${os.loadavg()[0].toFixed(1)}) by node bench/official.mjs --skip ${skipped}`);
+  const kept = (report.notes ?? []).filter((n) => !String(n).startsWith('official: ') || (skipped && ![...fresh].some((r) => String(n).includes(` ${r} rows measured `))));
+  report.notes = [...new Set([...kept, ...said])];
   report.official = { ...(report.official ?? {}), ...Object.fromEntries(Object.entries(res.official).filter(([, v]) => v !== undefined)) };
   fs.writeFileSync(reportPath, JSON.stringify(report, null, 1) + '\n');
   for (const r of res.rows) log(`${r.runtime.padEnd(28)} ${r.variant.padEnd(11)} ${String(r.step ?? '').padEnd(9)} t${r.threads} median ${r.median_ms.toFixed(1)} ms (min ${r.min_ms.toFixed(1)}, max ${r.max_ms.toFixed(1)}, ${r.reps} reps${r.cpu_median_ms != null ? `; thread CPU median ${r.cpu_median_ms.toFixed(1)} ms` : ''})`);
