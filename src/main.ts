@@ -9,7 +9,7 @@ import './app/app.css';
 import './app/phone.css';
 import { parseAmassNpz } from './core/amass';
 import { smplhMap } from './core/motionExport';
-import { invertPoseMap, mapFrames, type RestFrameKind } from './core/restFrames';
+import { invertPoseMap, mapFrames, withGroundLift, type RestFrameKind } from './core/restFrames';
 import { referenceSkeleton } from './core/smplhReference';
 import { parseBodyAsset } from './core/bodyAsset';
 import type { Body } from './core/body';
@@ -100,7 +100,7 @@ function playNpz(bytes: Uint8Array, name: string): Motion {
   if (amass.numFrames < 1) throw new Error(`main: "${name}" holds no frames`);
   // AMASS poses are on SMPL-H's rest frames (its trans for that body's J_0): onto the page's own
   const parsed = defaultBody
-    ? { ...amass, frames: mapFrames(invertPoseMap(smplhMap(defaultBody.restJoints, motionKind(), smplh?.current?.restJoints ?? referenceSkeleton())), amass.frames) }
+    ? { ...amass, frames: mapFrames(invertPoseMap(smplh?.current?.poseMap ?? smplhMap(defaultBody.restJoints, motionKind(), smplh?.current?.restJoints ?? referenceSkeleton())), amass.frames) }
     : amass;
   const motion = parsed.fps === FPS ? parsed : resampleMotion(parsed, FPS);
   app.showImported(motion.frames);
@@ -180,7 +180,8 @@ const smplh = embed ? null : new SmplhLoader(bar, {
     let unmapped = '';
     if (b !== defaultBody && defaultBody) {
       try {
-        b.poseMap = motionKind() === 'rig' ? smplhMap(defaultBody.restJoints, 'rig', b.restJoints) : undefined;
+        // (lifted so that its soles stand where the rig's do: the motion is grounded on the rig)
+        b.poseMap = motionKind() === 'rig' ? withGroundLift(smplhMap(defaultBody.restJoints, 'rig', b.restJoints), defaultBody, b) : undefined;
       } catch (err) {
         b.poseMap = undefined; // shown with the rig's rotations as they are
         unmapped = ` Its rest frames could not be mapped (${describe(err)}): the motion is applied unmapped.`;

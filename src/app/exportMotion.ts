@@ -49,7 +49,9 @@ export function buildExport(req: ExportRequest): ExportResult {
     if (!rest) throw new Error('exportMotion: NPZ needs the rest joints of the body the motion was made for, which did not load');
     // a user's SMPL-H body (it carries a pose map) is the target; else the anthropometric reference
     const target = body?.poseMap ? body.restJoints : referenceSkeleton();
-    const frames = mapFrames(smplhMap(rest, req.motionKind, target), m.frames);
+    // (with the shown body's ground lift, so the file stands where the page shows it)
+    const map = smplhMap(rest, req.motionKind, target);
+    const frames = mapFrames(body?.poseMap ? { ...map, lift: body.poseMap.lift } : map, m.frames);
     const bytes = writeAmassNpz({ fps: m.fps, numFrames: m.numFrames, frames });
     return { name, bytes, type: 'application/octet-stream', frames: m.numFrames, clips: prep.clips };
   }

@@ -35,6 +35,12 @@ export interface PoseMap {
   scale: number;
   sourcePelvis: [number, number, number];
   targetPelvis: [number, number, number];
+  /**
+   * World-z metres added to the mapped translation (absent: 0). withGroundLift sets it so that a body
+   * standing on the floor under the source rig stands on it as the target body too: the scale follows
+   * the legs, not the depth of the feet below the ankles, and a taller SMPL-H body sank 4-5 cm without it.
+   */
+  lift?: number;
 }
 
 const W = 'restFrames';
@@ -130,7 +136,27 @@ export function invertPoseMap(m: PoseMap): PoseMap {
   for (let j = 0; j < NUM_JOINTS; j++) {
     for (let r = 0; r < 3; r++) for (let c = 0; c < 3; c++) offsets[9 * j + 3 * r + c] = m.offsets[9 * j + 3 * c + r];
   }
-  return { offsets, scale: 1 / m.scale, sourcePelvis: m.targetPelvis, targetPelvis: m.sourcePelvis };
+  // x = (x' + J'_0 - lift) / s - J_0: the inverse lift is -lift / s
+  return { offsets, scale: 1 / m.scale, sourcePelvis: m.targetPelvis, targetPelvis: m.sourcePelvis, lift: -(m.lift ?? 0) / m.scale };
+}
+
+/** A body's rest pelvis height above its lowest rest vertex (body frame, Y up), metres. */
+export function pelvisOverSoles(body: { restJoints: ArrayLike<number>; positions: ArrayLike<number> }, where = W): number {
+  let minY = Infinity;
+  for (let i = 1; i < body.positions.length; i += 3) minY = Math.min(minY, body.positions[i]);
+  const h = body.restJoints[1] - minY;
+  if (!(Number.isFinite(h) && h > 0)) throw new Error(`${where}: the body's pelvis is not above its lowest vertex (height ${h})`);
+  return h;
+}
+
+/**
+ * `m` with the lift that keeps soles on the floor across the two bodies: the target's pelvis-over-soles
+ * height less the scaled source's (the motion is grounded on the source body's soles, then mapped).
+ */
+export function withGroundLift(
+  m: PoseMap, source: { restJoints: ArrayLike<number>; positions: ArrayLike<number> }, target: { restJoints: ArrayLike<number>; positions: ArrayLike<number> },
+): PoseMap {
+  return { ...m, lift: pelvisOverSoles(target, `${W}.withGroundLift (target)`) - m.scale * pelvisOverSoles(source, `${W}.withGroundLift (source)`) };
 }
 
 /** Whether the mapping changes nothing (same skeleton and kind). */
@@ -138,7 +164,7 @@ export function isIdentityMap(m: PoseMap, tol = 1e-12): boolean {
   for (let j = 0; j < NUM_JOINTS; j++) {
     for (let k = 0; k < 9; k++) if (Math.abs(m.offsets[9 * j + k] - (k % 4 === 0 ? 1 : 0)) > tol) return false;
   }
-  return Math.abs(m.scale - 1) <= tol && m.sourcePelvis.every((v, i) => Math.abs(v - m.targetPelvis[i]) <= tol);
+  return Math.abs(m.scale - 1) <= tol && Math.abs(m.lift ?? 0) <= tol && m.sourcePelvis.every((v, i) => Math.abs(v - m.targetPelvis[i]) <= tol);
 }
 
 const mR = new Float64Array(9), mT = new Float64Array(9), mOut = new Float64Array(9);
@@ -157,7 +183,7 @@ export function mapFrame(m: PoseMap, src: Vec, so: number, out: Vec, oo: number)
   const s = m.scale, a = m.sourcePelvis, b = m.targetPelvis;
   out[oo + TRANS_OFFSET] = s * (a[0] + tx) - b[0];
   out[oo + TRANS_OFFSET + 1] = s * (a[1] + ty) - b[1];
-  out[oo + TRANS_OFFSET + 2] = s * (a[2] + tz) - b[2];
+  out[oo + TRANS_OFFSET + 2] = s * (a[2] + tz) - b[2] + (m.lift ?? 0);
 }
 
 /** Maps every frame of `frames` (N * 315) into a new array. */

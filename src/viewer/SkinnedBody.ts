@@ -132,8 +132,8 @@ export class SkinnedBody {
     this.bones[0].quaternion.multiply(q[0]);
     for (let j = 1; j < NUM_JOINTS; j++) this.bones[j].quaternion.premultiply(qi[PARENTS[j]]).multiply(q[j]);
     const p = this.bones[0].position, J = this.rest, a = m.sourcePelvis, s = m.scale;
-    // position is J'_0 + x; the mapped pelvis is s (J_0 + x)
-    p.set(s * (a[0] + p.x - J[0]), s * (a[1] + p.y - J[1]), s * (a[2] + p.z - J[2]));
+    // position is J'_0 + x; the mapped pelvis is s (J_0 + x), lifted by m.lift (world z)
+    p.set(s * (a[0] + p.x - J[0]), s * (a[1] + p.y - J[1]), s * (a[2] + p.z - J[2]) + (m.lift ?? 0));
   }
 
   /** Pose from frame i of a flat frame array. */

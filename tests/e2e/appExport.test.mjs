@@ -125,8 +125,8 @@ describe('export and errors', { timeout: 600_000 }, () => {
     await page.locator('.palette-chip[data-label="stand"]').focus();
     await page.keyboard.press('Enter');
     await waitGenerated(page, 1);
-    // a fixed seed: a new chip's seed is random, and the lowest foot below varied from -0.036 to -0.051 m
-    // across runs (the 1.82 m body's longer legs on the rig's root path; see the bound below)
+    // a fixed seed: a new chip's seed is random, and the lowest foot below varied by 1.5 cm across
+    // runs (-0.036 to -0.051 m before the ground lift; see the bound below)
     await page.evaluate(() => {
       const m = window.__multiact, t = m.timeline();
       t.segments[0].seed = 7;
@@ -157,8 +157,9 @@ describe('export and errors', { timeout: 600_000 }, () => {
     assert.ok(tilt < 10);
     const minZ = Math.min(...fk.joints.map((fr) => Math.min(fr[10][2], fr[11][2])));
     t.diagnostic(`lowest foot joint ${minZ.toFixed(3)} m above the floor`);
-    // finished (clean-up: ground) on the rig body, then mapped: the SMPL-H feet stay near the floor
-    assert.ok(minZ > -0.05 && minZ < 0.06, `the SMPL-H body's lowest foot joint is at ${minZ} m`);
+    // finished (clean-up: ground) on the rig body, then mapped with the ground lift (restFrames.withGroundLift):
+    // the SMPL-H feet stay on the floor. Measured on seed 7: +0.013 m with the lift, -0.029 m without it.
+    assert.ok(minZ > -0.01 && minZ < 0.06, `the SMPL-H body's lowest foot joint is at ${minZ} m`);
     await app.screenshot(page, 'app-smplh-test-body');
     assert.deepEqual(errors, []);
     await page.close();

@@ -51,8 +51,10 @@ describe('rest-frame mapping', () => {
   it('is the identity between a skeleton and itself (same kind), and inverts exactly', () => {
     expect(isIdentityMap(poseMap(ours, 'rig', ours, 'rig'))).toBe(true);
     expect(isIdentityMap(smplhMap(ours, 'smplh', ref))).toBe(true);
-    const m = poseMap(ours, 'rig', ref, 'smplh');
+    // (with a ground lift: withGroundLift's, 3.6 cm for a 1.82 m body with 8 cm soles)
+    const m = { ...poseMap(ours, 'rig', ref, 'smplh'), lift: 0.036 };
     expect(isIdentityMap(m)).toBe(false);
+    expect(isIdentityMap({ ...poseMap(ours, 'rig', ours, 'rig'), lift: 0.036 })).toBe(false);
     const f = randomFrames(5, 11);
     const back = mapFrames(invertPoseMap(m), mapFrames(m, f));
     const A = new Float64Array(9), B = new Float64Array(9);
