@@ -103,3 +103,18 @@ export function validateBody(body: Body, where: string, weightTol = 1e-3): void 
     );
   }
 }
+
+/** Body-frame y of the rest mesh's lowest vertex (its soles), metres. `where` names the caller in the error. */
+export function lowestRestY(positions: ArrayLike<number>, where: string): number {
+  let minY = Infinity;
+  for (let i = 1; i < positions.length; i += 3) minY = Math.min(minY, positions[i]);
+  if (!Number.isFinite(minY)) throw new Error(`${where}: the body has no vertices`);
+  return minY;
+}
+
+/** A body's rest pelvis height above its lowest rest vertex (body frame, Y up), metres. */
+export function pelvisOverSoles(body: { restJoints: ArrayLike<number>; positions: ArrayLike<number> }, where: string): number {
+  const h = body.restJoints[1] - lowestRestY(body.positions, where);
+  if (!(h > 0)) throw new Error(`${where}: the body's pelvis is not above its lowest vertex (height ${h})`);
+  return h;
+}

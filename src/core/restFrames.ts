@@ -22,6 +22,7 @@
  * Translation: pelvis world positions scale by s = leg length ratio (hip -> knee -> ankle) about
  * the world origin, so feet on z = 0 stay on it; x' = s (J_0 + x) - J'_0.
  */
+import { pelvisOverSoles } from './body';
 import { FRAME_DIM, NUM_ROTATIONS, TRANS_OFFSET } from './frame';
 import { matMul, matMulTransA, matrixTo6d, rot6dToMatrix, type Vec } from './rotations';
 import { JOINT_NAMES, NUM_JOINTS, PARENTS } from './skeleton';
@@ -138,15 +139,6 @@ export function invertPoseMap(m: PoseMap): PoseMap {
   }
   // x = (x' + J'_0 - lift) / s - J_0: the inverse lift is -lift / s
   return { offsets, scale: 1 / m.scale, sourcePelvis: m.targetPelvis, targetPelvis: m.sourcePelvis, lift: -(m.lift ?? 0) / m.scale };
-}
-
-/** A body's rest pelvis height above its lowest rest vertex (body frame, Y up), metres. */
-export function pelvisOverSoles(body: { restJoints: ArrayLike<number>; positions: ArrayLike<number> }, where = W): number {
-  let minY = Infinity;
-  for (let i = 1; i < body.positions.length; i += 3) minY = Math.min(minY, body.positions[i]);
-  const h = body.restJoints[1] - minY;
-  if (!(Number.isFinite(h) && h > 0)) throw new Error(`${where}: the body's pelvis is not above its lowest vertex (height ${h})`);
-  return h;
 }
 
 /**

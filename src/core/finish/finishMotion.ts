@@ -25,6 +25,7 @@
  * `MotionFinisher` keeps the state at each step start and preallocated scratch (nothing allocated
  * per frame); `finishMotion` is the one-call form.
  */
+import { lowestRestY } from '../body';
 import { FRAME_DIM, TRANS_OFFSET } from '../frame';
 import { forwardKinematics } from '../kinematics';
 import { NUM_JOINTS, PARENTS, assertSmplhParents } from '../skeleton';
@@ -48,10 +49,7 @@ export interface FinishBody {
 /** The finishing body of a Body: its rest joints and lowest rest vertex. */
 export function finishBodyOf(body: { parents: ArrayLike<number>; restJoints: Float32Array; positions: Float32Array }): FinishBody {
   assertSmplhParents(body.parents, 'finish.finishBodyOf');
-  let soleY = Infinity;
-  for (let i = 1; i < body.positions.length; i += 3) soleY = Math.min(soleY, body.positions[i]);
-  if (!Number.isFinite(soleY)) throw new Error('finish.finishBodyOf: the body has no vertices');
-  return { restJoints: body.restJoints, soleY };
+  return { restJoints: body.restJoints, soleY: lowestRestY(body.positions, 'finish.finishBodyOf') };
 }
 
 /** One generated step: its first frame in the motion and its transition length (0 for ACTOR's first). */

@@ -5,7 +5,8 @@ import { parseBodyAsset } from '../../../src/core/bodyAsset';
 import { FRAME_DIM } from '../../../src/core/frame';
 import { motionJointPositions } from '../../../src/core/kinematics';
 import { smplhMap } from '../../../src/core/motionExport';
-import { mapFrames, pelvisOverSoles, withGroundLift } from '../../../src/core/restFrames';
+import { pelvisOverSoles } from '../../../src/core/body';
+import { mapFrames, withGroundLift } from '../../../src/core/restFrames';
 import { PARENTS } from '../../../src/core/skeleton';
 import { referenceSkeleton } from '../../../src/core/smplhReference';
 import { SkinnedBody } from '../../../src/viewer/SkinnedBody';
@@ -62,7 +63,7 @@ describe('SkinnedBody with a pose map (a user SMPL-H body under the rig motion)'
     const lifted = withGroundLift(plain, rigBody, tall);
     // the rig standing with its lowest vertex on the floor (what finishing's ground stage aims at)
     const stand = new SkinnedBody(rigBody).standingRestFrame(new Float32Array(FRAME_DIM));
-    const soleZ = (m: typeof plain) => motionJointPositions({ parents: PARENTS as Int32Array, restJoints: J }, mapFrames(m, stand))[2] - pelvisOverSoles(tall);
+    const soleZ = (m: typeof plain) => motionJointPositions({ parents: PARENTS as Int32Array, restJoints: J }, mapFrames(m, stand))[2] - pelvisOverSoles(tall, 'test');
     const without = soleZ(plain), withLift = soleZ(lifted);
     console.log(`1.82 m body's soles under the rig's standing frame: ${(100 * without).toFixed(2)} cm mapped by leg length alone, ${(100 * withLift).toFixed(3)} cm with the ground lift (${(100 * lifted.lift!).toFixed(2)} cm)`);
     expect(Math.abs(without)).toBeGreaterThan(0.01); // the mismatch the lift is for (the check can fail)
@@ -72,8 +73,8 @@ describe('SkinnedBody with a pose map (a user SMPL-H body under the rig motion)'
     const sb = new SkinnedBody({ ...tall, poseMap: lifted });
     const v = new Vector3();
     sb.applyFrame(stand, 0); sb.mesh.updateMatrixWorld(true); sb.jointPosition(0, v);
-    expect(Math.abs(v.z - pelvisOverSoles(tall))).toBeLessThan(1e-4);
+    expect(Math.abs(v.z - pelvisOverSoles(tall, 'test'))).toBeLessThan(1e-4);
     sb.applyFrame(sb.standingRestFrame(new Float32Array(FRAME_DIM)), 0); sb.mesh.updateMatrixWorld(true); sb.jointPosition(0, v);
-    expect(Math.abs(v.z - pelvisOverSoles(tall))).toBeLessThan(1e-4);
+    expect(Math.abs(v.z - pelvisOverSoles(tall, 'test'))).toBeLessThan(1e-4);
   });
 });
