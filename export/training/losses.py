@@ -1,4 +1,5 @@
-"""Training losses of MACVAE and ACTOR; every weight lives in WEIGHTS.
+"""Training losses of MACVAE and ACTOR; every weight lives in WEIGHTS (the train command's
+`--weight NAME=VALUE` replaces one for a run; the checkpoint keeps the run's weights).
 
 L = w_vertex L_V + w_pose L_P + w_accel L_acc + w_kl L_KL   (official: 1, 1, 1, 1e-5)
   (+ the issue #15 terms, each switched on by a model config flag, each named and weighted here:)
@@ -55,6 +56,33 @@ class LossWeights:
 
 
 WEIGHTS = LossWeights()
+
+
+def with_overrides(base: LossWeights, specs: "list[str] | tuple[str, ...]") -> LossWeights:
+    """base with 'name=value' overrides (the train command's --weight); an unknown name or a value that is
+    not a finite number >= 0 is an error naming it."""
+    names = set(base.to_dict())
+    out = base.to_dict()
+    for spec in specs:
+        name, sep, value = spec.partition("=")
+        if not sep or name not in names:
+            raise ValueError(f"losses.with_overrides: expected NAME=VALUE with NAME one of {sorted(names)}, got {spec!r}")
+        try:
+            v = float(value)
+        except ValueError:
+            raise ValueError(f"losses.with_overrides: {name} needs a number, got {value!r}") from None
+        if not np.isfinite(v) or v < 0:
+            raise ValueError(f"losses.with_overrides: {name} must be a finite number >= 0, got {value!r}")
+        out[name] = v
+    return LossWeights(**out)
+
+
+def set_weights(weights: LossWeights) -> None:
+    """Make `weights` the module's WEIGHTS (what total() and kl_weight() use when given none)."""
+    global WEIGHTS
+    if not isinstance(weights, LossWeights):
+        raise TypeError(f"losses.set_weights: expected LossWeights, got {type(weights).__name__}")
+    WEIGHTS = weights
 KL_RAMP_END = 0.5       # share of the budget at which the KL weight reaches kl_final
 SEAM_FRAMES = 4         # frames after the seam in L_seam (the evaluation's freeze window)
 SEAM_VEL_SCALE = 10.0   # (m/s) / 10: a 3.5 cm pop is 0.7 m/s -> 0.07, twice its 0.035 m position term
@@ -64,8 +92,9 @@ FOOT_JOINTS = (7, 8, 10, 11)  # left/right ankle, left/right foot (ball)
 FPS = 20.0
 
 
-def kl_weight(progress: float, ramp: bool, weights: "LossWeights" = WEIGHTS) -> float:
+def kl_weight(progress: float, ramp: bool, weights: "LossWeights | None" = None) -> float:
     """The KL weight at `progress` (share of the training budget spent, 0..1)."""
+    weights = WEIGHTS if weights is None else weights
     if not ramp:
         return weights.kl
     t = min(max(progress / KL_RAMP_END, 0.0), 1.0)
@@ -230,9 +259,10 @@ def kl_divergence(post_mu: Tensor, post_logvar: Tensor, prior_mu: Tensor, prior_
     return kl.sum(dim=tuple(range(1, kl.dim()))).mean()
 
 
-def total(terms: dict[str, Tensor], weights: LossWeights = WEIGHTS, kl: float | None = None) -> Tensor:
-    """Weighted sum of the named loss terms (the LossWeights field names; kl: the scheduled KL weight)."""
-    w = weights.to_dict()
+def total(terms: dict[str, Tensor], weights: LossWeights | None = None, kl: float | None = None) -> Tensor:
+    """Weighted sum of the named loss terms (the LossWeights field names; weights: WEIGHTS if None; kl: the
+    scheduled KL weight)."""
+    w = (WEIGHTS if weights is None else weights).to_dict()
     if kl is not None:
         w["kl"] = kl
     unknown = set(terms) - set(w) | ({"kl_final"} & set(terms))

@@ -213,6 +213,7 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
     def save():
         save_checkpoint(ckpt, model, {"optimizer": opt.state_dict(), "step": step, "elapsed_s": elapsed,
                                       "rng": torch.get_rng_state(), "gen": gen.get_state(),
+                                      "weights": losses.WEIGHTS.to_dict(),
                                       "lr": lr, "batch_size": batch_size, "seed": seed, "data": data_info})
 
     budget = minutes * 60.0
@@ -339,6 +340,9 @@ def main(argv=None) -> None:
     ap.add_argument("--max-junction-gap-cm", type=float, default=None,
                     help="MACVAE: leave out junction windows whose clip gap exceeds this (default: "
                          "export.data.extra_windows.MAX_JUNCTION_GAP_CM)")
+    ap.add_argument("--weight", action="append", default=[], metavar="NAME=VALUE",
+                    help="replace one loss weight of export/training/losses.py WEIGHTS for this run (repeatable; "
+                         "kept in the checkpoint, so --resume goes on with the run's weights unless named again)")
     ap.add_argument("--prevnet-frames", default="4", help="4 or 'all'")
     ap.add_argument("--shared-latent", action="store_true")
     ap.add_argument("--batch-size", type=int, default=16)
@@ -354,6 +358,14 @@ def main(argv=None) -> None:
     distributed.add_arguments(ap)
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
+    base = losses.WEIGHTS
+    if args.resume:  # the run's own weights (checkpoints before --weight have none: the defaults)
+        saved_w = read_checkpoint(os.path.join(args.runs, args.name, "ckpt.pt")).get("weights")
+        base = losses.LossWeights(**saved_w) if saved_w else base
+    try:
+        losses.set_weights(losses.with_overrides(base, args.weight))
+    except ValueError as e:
+        raise SystemExit(f"train: --weight: {e}") from None
     corpus_source = "synthetic"
     if args.synthetic:
         labels, styles = [f"synthetic{i}" for i in range(4)], ["none"]

@@ -176,3 +176,22 @@ def test_kl_weight_ramp_and_total_with_a_scheduled_kl():
     assert float(losses.total(terms, kl=0.5)) == pytest.approx(1.0 + w.foot)
     with pytest.raises(ValueError, match="unknown loss terms"):
         losses.total({"kl_final": torch.tensor(1.0)})
+
+
+def test_weight_overrides_name_one_weight_and_total_uses_the_set_weights():
+    base = losses.LossWeights()
+    w = losses.with_overrides(base, ["seam=4", "foot=0"])
+    assert (w.seam, w.foot, w.vertex) == (4.0, 0.0, base.vertex)
+    for bad, msg in (("sea=4", "NAME one of"), ("seam", "NAME one of"), ("seam=x", "needs a number"),
+                     ("seam=-1", ">= 0"), ("seam=nan", ">= 0")):
+        with pytest.raises(ValueError, match=msg):
+            losses.with_overrides(base, [bad])
+    terms = {"seam": torch.tensor(1.0), "vertex": torch.tensor(1.0)}
+    saved = losses.WEIGHTS
+    try:
+        assert float(losses.total(terms)) == pytest.approx(saved.seam + saved.vertex)
+        losses.set_weights(w)
+        assert float(losses.total(terms)) == pytest.approx(4.0 + base.vertex)  # the module's weights now
+        assert float(losses.total(terms, weights=base)) == pytest.approx(base.seam + base.vertex)
+    finally:
+        losses.set_weights(saved)

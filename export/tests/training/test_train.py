@@ -136,3 +136,22 @@ def test_actor_foot_contact_term():
                           dropout=0.0, foot_contact=True))
     terms = train.step_losses(m, tr, tiny_body())
     assert "foot" in terms and torch.isfinite(terms["foot"])
+
+
+def test_weight_option_is_kept_in_the_checkpoint_and_resume_goes_on_with_it(tmp_path):
+    from export.training import losses
+    saved = losses.WEIGHTS
+    common = ["--kind", "macvae", "--name", "w", "--runs", str(tmp_path), "--synthetic", "16", "--d-model", "32",
+              "--layers", "1", "--ff", "64", "--batch-size", "4", "--val-windows", "4", "--minutes", "5"]
+    try:
+        train.main(common + ["--max-steps", "2", "--weight", "seam=4"])
+        state = torch.load(tmp_path / "w" / "ckpt.pt", weights_only=False)
+        assert state["weights"]["seam"] == 4.0
+        losses.set_weights(saved)
+        train.main(common + ["--max-steps", "3", "--resume"])  # no --weight: the run's own
+        state = torch.load(tmp_path / "w" / "ckpt.pt", weights_only=False)
+        assert state["step"] == 3 and state["weights"]["seam"] == 4.0
+        with pytest.raises(SystemExit, match="seam must be a finite number"):
+            train.main(common + ["--max-steps", "4", "--resume", "--weight", "seam=-2"])
+    finally:
+        losses.set_weights(saved)
