@@ -75,6 +75,13 @@ interface Alternatives {
 }
 
 const FPS = 20;
+/**
+ * With software WebGL, the shortest time between draws while the generator works (ms). Each draw
+ * there holds the main thread until the CPU rasterizer has finished it (about 30 ms quiet, 60-150 ms
+ * while the generator takes the other core, measured on 2 cores), and a step's result waits behind
+ * it: spacing the draws lets the steps run back to back. Hardware WebGL draws every frame.
+ */
+const SOFTWARE_BUSY_DRAW_MS = 250;
 /** localStorage key of the clean-up settings (the timeline's autosave has its own). */
 export const FINISH_KEY = 'multiact-web.finish.v1';
 
@@ -445,6 +452,7 @@ export class App {
       },
       state: (id, s, err) => {
         this.states.set(id, s);
+        if (s === 'generating' || s === 'error') this.spaceDraws(s === 'generating');
         if (s === 'error' && err) {
           const i = this.timeline.segments.findIndex((x) => x.id === id);
           const label = this.timeline.segments[i]?.label ?? id;
@@ -454,6 +462,7 @@ export class App {
         this.renderSoon();
       },
       idle: () => {
+        this.spaceDraws(false);
         const n = this.timeline.segments.length;
         if (n) this.status.info('timeline', `All ${n} action${n > 1 ? 's' : ''} generated: ${seconds(this.viewer.numFrames)} of motion.`);
       },
@@ -466,6 +475,11 @@ export class App {
   }
 
   private renderPending = false;
+
+  /** Spaces the viewer's draws while the generator works, with software WebGL only (SOFTWARE_BUSY_DRAW_MS). */
+  private spaceDraws(busy: boolean): void {
+    this.viewer.drawEveryMs = busy && this.viewer.rendererInfo.software ? SOFTWARE_BUSY_DRAW_MS : 0;
+  }
 
   private renderSoon(): void {
     if (this.renderPending) return;

@@ -67,6 +67,7 @@ export function rendererInfoOf(gl: WebGLRenderingContext | WebGL2RenderingContex
   } catch { /* a lost context: unknown */ }
   return { renderer: name, software: SOFTWARE_RENDERER.test(name) };
 }
+
 export type { FrameEventDetail };
 
 /**
@@ -110,6 +111,8 @@ export class Viewer {
   private readonly autoEnhance: boolean;
   private renders = 0;
   private hold: object | null = null;
+  private minDrawMs = 0;
+  private lastDrawAt = -Infinity;
   /** enhance() was asked for before a first frame was on screen: it runs once one has been. */
   private enhancePending = false;
   private enhancedDrawn = false;
@@ -211,6 +214,19 @@ export class Viewer {
     });
     this.dirty = true;
   }
+
+  /**
+   * The shortest time between two draws (ms; 0, the default: every display frame that has a change).
+   * A skipped change is drawn on the first display frame after the interval; the first draw of a
+   * motion is never put off. With software WebGL a
+   * draw holds the main thread until the rasterizer has finished it (the compositor reads the canvas
+   * back), so the page spaces draws while the generator works (App, SOFTWARE_BUSY_DRAW_MS).
+   */
+  set drawEveryMs(ms: number) {
+    if (!Number.isFinite(ms) || ms < 0) throw new RangeError(`Viewer.drawEveryMs: expected a finite number >= 0, got ${ms}`);
+    this.minDrawMs = ms;
+  }
+  get drawEveryMs(): number { return this.minDrawMs; }
 
   /**
    * Draw nothing until `until` settles (at most `maxMs`): lets the page start its work (e.g. the
@@ -404,6 +420,9 @@ export class Viewer {
     // A motion has been on screen for a few display frames: now add the heavy parts.
     if (!this.enhanced && (this.enhancePending || (this.autoEnhance && (this.motionTicks >= 8 || t >= this.enhanceAt)))) this.enhance();
     if (!this.dirty || this.hold) return;
+    // (the first draw of a motion is never put off: it is the page's first generated frame)
+    if (this.minDrawMs > 0 && t - this.lastDrawAt < this.minDrawMs && !(this.motionTicks < 0 && this.player.numFrames > 0)) return;
+    this.lastDrawAt = t;
     this.dirty = false;
     if (this.renders++ < 3) performance.mark(`viewer:render${this.renders}`);
     if (this.ticksSinceDraw < 0) this.ticksSinceDraw = 0;
