@@ -13,6 +13,7 @@ import { PAIR_SOURCE_TEXT, pairSource, type Manifest } from '../core/manifest';
 import type { SegmentState } from '../core/multiact';
 import { defaultStyle, maxDuration, MIN_DURATION, transitionOf, type Edit, type Timeline } from '../core/timeline';
 import { labelColor } from './colors';
+import { setStyle, setText } from './dom';
 import type { Span } from './layout';
 import { framesNote, seconds } from './time';
 
@@ -50,6 +51,8 @@ interface ChipEls {
   sr: HTMLElement;
   remove: HTMLButtonElement;
   handle: HTMLElement;
+  /** The name and info text last measured by labelScale, and the width they need (px). */
+  measured: { text: string; width: number } | null;
 }
 
 const STATE_TEXT: Record<SegmentState, string> = {
@@ -130,19 +133,19 @@ export class TimelineView {
       const resizing = this.drag?.kind === 'resize' && this.drag.id === seg.id ? this.drag.duration : null;
       const dur = resizing ?? seg.duration;
       const tFrames = sp.actionStart - sp.start;
-      c.wrap.style.left = `${sp.start * pxPerFrame}px`;
-      c.trans.style.width = `${tFrames * pxPerFrame}px`;
+      setStyle(c.wrap, 'left', `${sp.start * pxPerFrame}px`);
+      setStyle(c.trans, 'width', `${tFrames * pxPerFrame}px`);
       c.trans.hidden = tFrames === 0;
-      c.chip.style.width = `${Math.max(24, dur * pxPerFrame)}px`;
-      c.chip.style.setProperty('--chip-color', labelColor(this.m, seg.label));
-      c.name.textContent = seg.label;
+      setStyle(c.chip, 'width', `${Math.max(24, dur * pxPerFrame)}px`);
+      setStyle(c.chip, '--chip-color', labelColor(this.m, seg.label));
+      setText(c.name, seg.label);
       const st = states.get(seg.id) ?? 'pending';
       // (the default style goes unsaid: it is on every chip, and the room is the label's)
-      c.info.textContent = `${seconds(dur)}${seg.style && this.m.styles.length > 1 && seg.style !== defaultStyle(this.m) ? ` \u00b7 ${seg.style}` : ''}`;
+      setText(c.info, `${seconds(dur)}${seg.style && this.m.styles.length > 1 && seg.style !== defaultStyle(this.m) ? ` \u00b7 ${seg.style}` : ''}`);
       c.wrap.dataset.state = st;
       c.chip.setAttribute('aria-selected', String(selection === seg.id));
       // (the accessible name is the visible text and then this, as WCAG 2.5.3 asks)
-      c.sr.textContent = `, step ${i + 1} of ${timeline.segments.length}, ${STATE_TEXT[st]}`;
+      setText(c.sr, `, step ${i + 1} of ${timeline.segments.length}, ${STATE_TEXT[st]}`);
       c.chip.title = `${seg.label}: ${framesNote(dur)}, ${seg.style || defaultStyle(this.m)}`;
       c.chip.tabIndex = seg.id === stop ? 0 : -1;
       const prev = i > 0 ? timeline.segments[i - 1].label : null;
@@ -155,7 +158,7 @@ export class TimelineView {
         ? `${prev} \u2192 ${seg.label}: ${PAIR_SOURCE_TEXT.never} in training; this ${seconds(tFrames)} transition (${framesNote(tFrames)}) is the model's guess, not learned from examples.`
         : `generated transition ${prev ?? 'standing'} \u2192 ${seg.label}: ${seconds(tFrames)}, ${framesNote(tFrames)} (${STATE_TEXT[st]})`
           + (source === 'real' || source === 'synthetic' ? `; ${PAIR_SOURCE_TEXT[source]}` : '');
-      c.trans.textContent = unseen ? '?' : source === 'synthetic' ? '~' : '';
+      setText(c.trans, unseen ? '?' : source === 'synthetic' ? '~' : '');
       if (c.wrap.parentElement !== this.track) this.track.append(c.wrap);
     });
     for (const [id, c] of this.chips) {
@@ -166,10 +169,10 @@ export class TimelineView {
       marks.has('never') ? `? ${PAIR_SOURCE_TEXT.never} in training: the model guesses this transition` : '',
       marks.has('synthetic') ? `~ ${PAIR_SOURCE_TEXT.synthetic} only` : '',
     ].filter(Boolean).join('  \u00b7  ');
-    this.legend.textContent = legend;
+    setText(this.legend, legend);
     this.legend.hidden = legend === '';
     const total = spans.length ? spans[spans.length - 1].end : 0;
-    this.track.style.minWidth = `${total * pxPerFrame + 120}px`;
+    setStyle(this.track, 'min-width', `${total * pxPerFrame + 120}px`);
     // Keep DOM order equal to timeline order (for screen readers and Tab), except mid-gesture.
     if (!this.drag) {
       let prevEl: Element = this.marker;
@@ -184,18 +187,24 @@ export class TimelineView {
 
   /**
    * Pixels per frame at which every chip's name and info line fit (measured from the last render;
-   * 0 without chips). The text does not wrap, so its width does not depend on the scale.
+   * 0 without chips). The text does not wrap, so its width does not depend on the scale: a chip is
+   * measured again only when its text has changed, so a render that changed no text forces no
+   * layout here (a generated step changes a chip's state, not its text).
    */
   labelScale(): number {
     let need = 0;
     for (const seg of this.model?.timeline.segments ?? []) {
       const c = this.chips.get(seg.id);
       if (!c) continue;
-      if (this.chipPad < 0) {
-        const st = this.doc.defaultView!.getComputedStyle(c.chip);
-        this.chipPad = (parseFloat(st.paddingLeft) || 0) + (parseFloat(st.paddingRight) || 0) + 2;
+      const text = `${this.doc.defaultView!.innerWidth}|${c.name.textContent}\n${c.info.textContent}`; // (a narrower window may change the font)
+      if (c.measured?.text !== text) {
+        if (this.chipPad < 0) {
+          const st = this.doc.defaultView!.getComputedStyle(c.chip);
+          this.chipPad = (parseFloat(st.paddingLeft) || 0) + (parseFloat(st.paddingRight) || 0) + 2;
+        }
+        c.measured = { text, width: Math.max(c.name.scrollWidth, c.info.scrollWidth) + this.chipPad };
       }
-      need = Math.max(need, (Math.max(c.name.scrollWidth, c.info.scrollWidth) + this.chipPad) / seg.duration);
+      need = Math.max(need, c.measured.width / seg.duration);
     }
     return need;
   }
@@ -261,7 +270,7 @@ export class TimelineView {
       this.lastFocused = id;
       if (!this.quietFocus && this.model?.selection !== id) this.events.select(id);
     });
-    return { wrap, trans, chip, name, info, sr, remove, handle };
+    return { wrap, trans, chip, name, info, sr, remove, handle, measured: null };
   }
 
   /** Begins dragging a new chip of `label` from the palette. */

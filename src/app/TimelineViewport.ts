@@ -27,6 +27,17 @@ export class TimelineViewport {
   private expected = -1;
   private pinchDist = 0;
   private readonly abort = new AbortController();
+  /**
+   * The scroller's clientWidth, scrollWidth and scrollLeft as last seen after a layout (a
+   * ResizeObserver on it and its children, its scroll events, setScroll); NaN until then. Reading
+   * them from the element after the page changed the DOM lays the page out again at once: follow()
+   * runs on every played frame and scale() on every render, while steps land.
+   */
+  private width = NaN;
+  private content = NaN;
+  private left = NaN;
+  private readonly sizes: ResizeObserver | null;
+  private readonly observed = new WeakSet<Element>();
 
   constructor(private readonly scroller: HTMLElement, private readonly events: ViewportEvents) {
     const signal = this.abort.signal;
@@ -37,8 +48,16 @@ export class TimelineViewport {
       this.zoomAt(Math.exp(-ev.deltaY * 0.0025), ev.clientX);
     }, { passive: false, signal });
     scroller.addEventListener('scroll', () => {
-      if (Math.abs(scroller.scrollLeft - this.expected) > 1) pause();
+      this.left = scroller.scrollLeft;
+      if (Math.abs(this.left - this.expected) > 1) pause();
     }, { passive: true, signal });
+    this.sizes = typeof ResizeObserver === 'undefined' ? null : new ResizeObserver(() => {
+      // (called after layout: these reads are free)
+      this.width = scroller.clientWidth;
+      this.content = scroller.scrollWidth;
+      this.left = scroller.scrollLeft;
+    });
+    this.watch();
     scroller.addEventListener('focusin', pause, { signal });
     scroller.addEventListener('touchstart', (ev) => {
       pause();
@@ -58,6 +77,20 @@ export class TimelineViewport {
   /** Removes the listeners (the app re-mounts on another model). */
   dispose(): void {
     this.abort.abort();
+    this.sizes?.disconnect();
+  }
+
+  /**
+   * Observes the scroller, its children and theirs (the strip's track, whose min-width sets the
+   * scroll width) where not yet observed: the view adds them after this class starts.
+   */
+  private watch(): void {
+    if (!this.sizes) return;
+    const els = [this.scroller, ...Array.from(this.scroller.children)];
+    for (const c of Array.from(this.scroller.children)) els.push(...Array.from(c.children));
+    for (const el of els) {
+      if (!this.observed.has(el)) { this.observed.add(el); this.sizes.observe(el); }
+    }
   }
 
   /**
@@ -65,7 +98,8 @@ export class TimelineViewport {
    * labels need, capped), times the zoom.
    */
   scale(total: number, labelPx = 0): number {
-    const width = this.scroller.clientWidth || 800;
+    this.watch();
+    const width = (Number.isNaN(this.width) ? this.scroller.clientWidth : this.width) || 800;
     const fit = Math.max(FIT_MIN, Math.min(FIT_MAX, (width - 40) / Math.max(total, 240)));
     this.px = Math.max(fit, Math.min(LABEL_MAX, labelPx)) * this.zoom;
     return this.px;
@@ -90,17 +124,17 @@ export class TimelineViewport {
   follow(frame: number): void {
     if (performance.now() < this.userUntil) return;
     const s = this.scroller;
-    const w = s.clientWidth;
-    if (s.scrollWidth <= w) return;
+    const w = Number.isNaN(this.width) ? s.clientWidth : this.width;
+    if ((Number.isNaN(this.content) ? s.scrollWidth : this.content) <= w) return;
     const x = frame * this.px;
-    const left = s.scrollLeft;
+    const left = Number.isNaN(this.left) ? s.scrollLeft : this.left;
     if (x < left || x > left + w - 60) this.setScroll(x - w * 0.15);
   }
 
   private setScroll(v: number): void {
     const s = this.scroller;
     s.scrollLeft = Math.max(0, v);
-    this.expected = s.scrollLeft;
+    this.expected = this.left = s.scrollLeft;
   }
 }
 

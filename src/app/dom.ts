@@ -24,3 +24,16 @@ export function fileButton(doc: Document, cls: string, text: string, input: HTML
   b.addEventListener('click', () => input.click());
   return b;
 }
+
+/**
+ * Sets an element's text only when it differs: writing the same text again still replaces the text
+ * node and makes the next layout read (scrollWidth, clientWidth) lay the page out again.
+ */
+export function setText(el: HTMLElement, text: string): void {
+  if (el.textContent !== text) el.textContent = text;
+}
+
+/** Sets an inline style property (CSS name, custom properties too) only when it differs; see setText. */
+export function setStyle(el: HTMLElement, prop: string, value: string): void {
+  if (el.style.getPropertyValue(prop) !== value) el.style.setProperty(prop, value);
+}
