@@ -122,6 +122,7 @@ export async function timeVisit(page, url, until = 'first') {
     const mk = Object.fromEntries(marks);
     return {
       ms: t, marks, load_event_ms: nav?.loadEventEnd ?? null, step_times_ms: window.__multiact.app.stepTimes ?? null,
+      stored_steps: window.__multiact.app.loop?.storedSteps ?? null,
       status_timeline: window.__benchTimeline, resources: res, controlled: !!navigator.serviceWorker?.controller,
       // the WASM runtime's start in the worker (fetch + compile + instantiate of the 14 MB module)
       runtime_start_ms: mk['worker:runtime'] !== undefined && mk['worker:start'] !== undefined ? mk['worker:runtime'] - mk['worker:start'] : null,
@@ -315,9 +316,11 @@ export function buildRef(root, ref) {
 /**
  * First visit and later visits of a three-chip link, `runs` times, each in a fresh context with
  * service workers allowed: visit 1 (cold: nothing cached), then, once the page's service worker
- * controls it, visits 2 and 3 (warm: shell, WASM build and models from its cache; visit 3 shows
- * whether the browser's code cache for the compiled WASM module came into play after visit 2).
- * Returns { cold, warm (visit 2), warm3, runtime_start_ms {cold, warm, warm3}, detail }.
+ * controls it, visits 2 and 3 (warm: shell, WASM build and models from its cache). Visit 2 shows
+ * the steps visit 1 stored (core/stepStore: no model step); visit 3 opens the link with `?stored=0`,
+ * so the model runs on the warm caches (the runtime's start there also shows whether the browser's
+ * code cache for the compiled WASM module came into play).
+ * Returns { cold, warm (visit 2), warm3 (visit 3, the model path), runtime_start_ms {cold, warm, warm3}, detail }.
  */
 export async function warmVisits(browserCtxFactory, url, { runs = 5, log = () => {} } = {}) {
   const { hash, reason } = await makeLink(browserCtxFactory, url, 3);
@@ -331,10 +334,10 @@ export async function warmVisits(browserCtxFactory, url, { runs = 5, log = () =>
       for (let v = 0; v < 3; v++) {
         if (v > 0 && !(await swControls(page))) throw new Error('the service worker did not take control');
         if (v > 0) await page.goto('about:blank');
-        const r = await timeVisit(page, url + hash);
+        const r = await timeVisit(page, (v === 2 ? `${url}?stored=0` : url) + hash);
         visits[v].push(r.ms);
         if (r.runtime_start_ms !== null) runtime[v].push(r.runtime_start_ms);
-        row.push({ ms: Math.round(r.ms), controlled: r.controlled, runtime_start_ms: r.runtime_start_ms, models_fetch_ms: r.models_fetch_ms, marks: r.marks, cpu: r.cpu, loadavg1: r.loadavg1, critical_path: r.critical_path, worker: r.worker });
+        row.push({ ms: Math.round(r.ms), stored_steps: r.stored_steps, controlled: r.controlled, runtime_start_ms: r.runtime_start_ms, models_fetch_ms: r.models_fetch_ms, marks: r.marks, cpu: r.cpu, loadavg1: r.loadavg1, critical_path: r.critical_path, worker: r.worker });
         await settle(page);
       }
       log(`visits run ${i + 1}: ${row.map((x) => `${x.ms} ms (runtime ${x.runtime_start_ms} ms)`).join(', ')}`);

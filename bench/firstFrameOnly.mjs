@@ -4,7 +4,8 @@
  *   node bench/firstFrameOnly.mjs [--runs 5] [--warm] [--twenty] [--baseline REF] [--out file.json]
  *        [--merge reports/bench.json]
  * first visit of a 3-chip link (first_frame_ms); with --warm, first and later visits with the
- * service worker's cache (first_frame_warm_ms); with --twenty, a 20-chip link until all are
+ * service worker's cache (first_frame_warm_ms: visit 2, the stored steps; first_frame_warm_model_ms:
+ * visit 3, ?stored=0, the model on the warm caches); with --twenty, a 20-chip link until all are
  * generated (twenty_chips_ms). --merge writes those keys into a bench.json (keeping the rest) and
  * re-renders its .md. --baseline REF also builds commit REF and interleaves its first visits with
  * this tree's (first_frame_baseline), to judge a change under the same load.
@@ -47,10 +48,11 @@ try {
       if (argv.includes('--warm')) {
         out.first_frame_warm = await warmVisits(ctx, server.url + '/', { runs, log });
         out.first_frame_warm_ms = out.first_frame_warm.warm?.median_ms ?? null;
+        out.first_frame_warm_model_ms = out.first_frame_warm.warm3?.median_ms ?? null;
         const w = out.first_frame_warm;
         console.log(line('visit 1 (cold)', w.cold));
-        console.log(line('visit 2 (warm)', w.warm));
-        console.log(line('visit 3 (warm)', w.warm3));
+        console.log(line('visit 2 (warm, the steps stored on visit 1)', w.warm));
+        console.log(line('visit 3 (warm, ?stored=0: the model runs)', w.warm3));
         for (const k of ['cold', 'warm', 'warm3']) console.log(line(`  WASM runtime start in the worker, ${k}`, w.runtime_start_ms?.[k]));
         (w.companions ?? []).forEach((c, v) => console.log(`  visit ${v + 1}${cpuLine(c)}`));
         console.log(`  WebAssembly.Module into IndexedDB: ${JSON.stringify(w.module_in_indexeddb)}`);

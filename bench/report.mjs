@@ -47,7 +47,7 @@ function pageLoadLines(rep) {
   one('first visit, 3-chip link', rep.first_frame);
   if (rep.first_frame_baseline) one(`the same visits of baseline ${rep.first_frame_baseline.ref} (interleaved with the above)`, rep.first_frame_baseline);
   const w = rep.first_frame_warm;
-  if (w?.companions) ['visit 1 (cold)', 'visit 2 (service worker cache)', 'visit 3'].forEach((n, i) => one(`warm visits, ${n}`, { ...([w.cold, w.warm, w.warm3][i] ?? {}), ...w.companions[i] }));
+  if (w?.companions) ['visit 1 (cold)', 'visit 2 (service worker cache, the steps stored on visit 1)', 'visit 3 (service worker cache, ?stored=0: the model runs)'].forEach((n, i) => one(`warm visits, ${n}`, { ...([w.cold, w.warm, w.warm3][i] ?? {}), ...w.companions[i] }));
   else if (w?.warm) one('second visit (service worker cache)', w.warm);
   one('20-chip link, all generated, first visit', rep.twenty_chips);
   if (rep.page_load_loadavg) L.push(`  - Load average over the page-load runs: ${rep.page_load_loadavg.start?.map((x) => f(x, 1)).join('/')} at start, ${rep.page_load_loadavg.end?.map((x) => f(x, 1)).join('/')} at end.`);
@@ -79,7 +79,8 @@ export function renderMarkdown(rep) {
     if (o) tgt(`MACVAE b1, Chromium, 1-thread WASM, ${v}`, 50, o.median_ms);
   }
   tgt('first frame from a 3-chip share link (built app), first visit', 1000, rep.first_frame_ms);
-  tgt('first frame from a 3-chip share link, second visit (service worker cache)', 600, rep.first_frame_warm_ms);
+  tgt('first frame from a 3-chip share link, second visit (service worker cache; the steps stored on visit 1)', 600, rep.first_frame_warm_ms);
+  tgt('first frame from a 3-chip share link, later visit with ?stored=0 (service worker cache; the model runs)', 600, rep.first_frame_warm_model_ms);
   tgt('20-chip link, all generated, first visit', 2500, rep.twenty_chips_ms);
   for (const step of rep.official?.steps ?? []) {
     for (const v of ['fast', 'fast.fp16w', 'fast.int8', 'plain']) {

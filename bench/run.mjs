@@ -137,6 +137,7 @@ if (!skip.has('chromium') || !skip.has('first-frame')) {
             log('first and later visits (service worker cache) ...');
             const w = await warmVisits(ctx, server.url + '/', { runs, log });
             out.first_frame_warm_ms = w.warm?.median_ms ?? null;
+            out.first_frame_warm_model_ms = w.warm3?.median_ms ?? null;
             out.first_frame_warm = w;
           }
           if (!skip.has('twenty')) {

@@ -43,6 +43,7 @@ const params = new URLSearchParams(location.search);
 const embed = params.get('embed') === '1';
 /** A first visit opens a demo timeline (app/demo), unless `?demo=0`. */
 const demo = params.get('demo') !== '0';
+const storedSteps = params.get('stored') !== '0'; // ?stored=0: generate every step now (App.storedSteps)
 const backendParam = params.get('backend');
 const prefer: BackendPreference = backendParam === 'wasm' || backendParam === 'webgpu' ? backendParam : 'auto';
 /** `?body=mannequin|detailed`, else the full page's saved choice, else the mannequin (also in embeds). */
@@ -161,7 +162,7 @@ const els = {
   stage, palette: byId('palette'), timeline: byId('timeline'), inspector: byId('inspector'),
   toolbar: byId('toolbar'), status: byId('gen-status'), now: byId('now'), notes: byId('timeline-notes'),
 };
-let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, status, source: choice.then((c) => c.source), worker: earlyWorker, demo });
+let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, status, source: choice.then((c) => c.source), worker: earlyWorker, demo, storedSteps });
 
 // The model and body bar (not in the embed widget): model picker, "Load SMPL-H".
 const bar = document.createElement('div');
@@ -231,7 +232,7 @@ function afterStart(): void {
 function openLocal(pick: LocalPick): void {
   const keep = app.timeline;
   app.dispose();
-  app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: Promise.resolve(null), els, status, source: Promise.resolve(pick.source), initialTimeline: keep.segments.length ? keep : undefined, demo });
+  app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: Promise.resolve(null), els, status, source: Promise.resolve(pick.source), initialTimeline: keep.segments.length ? keep : undefined, demo, storedSteps });
   app.body = smplh?.current ?? viewer.body;
   appReady = app.start().then(afterStart);
 }

@@ -10,6 +10,7 @@ import { modelOf, parseManifest, show, type Manifest } from '../core/manifest';
 import { assemble, MultiActLoop, type ActorBatch, type MacvaeBatch, type SegmentState, type StepResult } from '../core/multiact';
 import { randomSeed } from '../core/rng';
 import { decodeShareLink, encodeShareLink } from '../core/shareLink';
+import { bundleScope, IdbStepStore } from '../core/stepStore';
 import {
   canRedo, canUndo, commit, emptyHistory, emptyTimeline, newSegment, redo, timelineFromUnknown, undo,
   type Edit, type History, type Timeline,
@@ -65,6 +66,11 @@ export interface AppOptions {
   status?: StatusLine;
   /** A first visit (no link, no autosave) opens the demo timeline (app/demo); false: empty (`?demo=0`). */
   demo?: boolean;
+  /**
+   * Keep generated steps on this device and show them again on a later visit (core/stepStore; not for
+   * the user's local model files). Default true; false with `?stored=0`.
+   */
+  storedSteps?: boolean;
 }
 
 interface Alternatives {
@@ -438,15 +444,19 @@ export class App {
         return client.macvae(b);
       },
     };
+    const store = this.opts.storedSteps !== false && !this.source?.local ? new IdbStepStore(bundleScope(m)) : null;
+    store?.warm();
     this.loop = new MultiActLoop(runner, m, {
       reset: (keep) => this.rebuildMotion(keep),
       step: (i, r, seg) => {
+        // A stored step is motion to show now: the first draw need not wait for the generator (main.ts holdDrawing).
+        if (r.stored) this.underway();
         // While an imported file or an alternative take is shown, the motion is rebuilt afterwards.
         const note = this.imported || this.alternatives?.previewing != null ? this.finishStep(i, false) : this.finishStep(i, true);
         this.stepTimes.push(r.ms);
         performance.mark(`app:step${i}`);
         const total = this.timeline.segments.length;
-        this.status.info('timeline', `Generated ${i + 1}/${total}: ${seg.label} (${r.transLen ? `${seconds(r.transLen)} transition + ` : ''}${seconds(r.currLen)}) in ${r.ms.toFixed(0)} ms${note ? `; clean-up: ${note}` : ''}.`);
+        this.status.info('timeline', `${r.stored ? 'Shown' : 'Generated'} ${i + 1}/${total}: ${seg.label} (${r.transLen ? `${seconds(r.transLen)} transition + ` : ''}${seconds(r.currLen)}) ${r.stored ? 'as generated on an earlier visit' : `in ${r.ms.toFixed(0)} ms`}${note ? `; clean-up: ${note}` : ''}.`);
         this.embedApi?.post({ type: 'multiact:stepDone', index: i, total, frames: this.viewer.numFrames });
         this.render();
       },
@@ -466,7 +476,7 @@ export class App {
         const n = this.timeline.segments.length;
         if (n) this.status.info('timeline', `All ${n} action${n > 1 ? 's' : ''} generated: ${seconds(this.viewer.numFrames)} of motion.`);
       },
-    });
+    }, { store });
     client.load().catch((e) => {
       this.underway();
       this.status.error('model', 'Could not start the model', [(e as Error).message], 'The timeline is kept; press Retry to try again.', () => this.loop?.retry());

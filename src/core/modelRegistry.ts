@@ -30,6 +30,8 @@ export interface ModelSource {
   describe: string;
   /** URL of a file of the bundle (manifest.json, macvae.onnx, ...), absolute. */
   resolve(file: string): string;
+  /** The user's picked files (nothing of theirs is kept, generated steps included: core/stepStore). */
+  local?: boolean;
 }
 
 export const DEFAULT_MODEL = 'default';
@@ -126,6 +128,7 @@ export function localSource(files: ReadonlyMap<string, string>): ModelSource {
   }
   return {
     param: null,
+    local: true,
     describe: `local files (${[...byName.keys()].map((n) => show(n)).join(', ')})`,
     resolve: (file) => {
       const u = byName.get(file.slice(file.lastIndexOf('/') + 1));

@@ -54,8 +54,34 @@ export interface StepResult {
   transLen: number;
   currLen: number;
   seed: number;
-  /** Wall time of the model call (ms). */
+  /** Wall time of the model call (ms); 0 for a step read from the store. */
   ms: number;
+  /** Read from the step store (an earlier visit's result), not generated now. */
+  stored?: boolean;
+}
+
+/**
+ * Steps kept across visits (src/core/stepStore.ts: IndexedDB), read before the model is asked and
+ * written after it answers. A stored step is used only where it fits its spec (`storedStepProblem`).
+ */
+export interface StepStore {
+  get(key: string): Promise<StepResult | undefined>;
+  put(result: StepResult): Promise<void>;
+}
+
+/** Why a stored result cannot stand for the step `key` with `spec` (null: it can). */
+export function storedStepProblem(r: StepResult | undefined, key: string, spec: StepSpec): string | null {
+  if (!r) return 'none stored';
+  if (r.key !== key) return `key ${r.key}, not ${key}`;
+  if (r.transLen !== spec.transLen || r.currLen !== spec.currLen || r.seed !== spec.seed) {
+    return `lengths ${r.transLen}/${r.currLen} seed ${r.seed}, not ${spec.transLen}/${spec.currLen} seed ${spec.seed}`;
+  }
+  if (!(r.transition instanceof Float32Array) || !(r.action instanceof Float32Array)
+    || r.transition.length !== r.transLen * FRAME_DIM || r.action.length !== r.currLen * FRAME_DIM) {
+    return `frame arrays of ${r.transition?.length}/${r.action?.length} values, not ${r.transLen * FRAME_DIM}/${r.currLen * FRAME_DIM}`;
+  }
+  for (const a of [r.transition, r.action]) for (let i = 0; i < a.length; i++) if (!Number.isFinite(a[i])) return `a non-finite value at ${i}`;
+  return null;
 }
 
 export type SegmentState = 'pending' | 'generating' | 'ready' | 'error';
@@ -219,9 +245,24 @@ export class MultiActLoop {
   private running = false;
   private failedKey: string | null = null;
   private readonly cacheLimit: number;
+  private readonly store: StepStore | null;
+  /** Steps of this loop that came from the store (not the model). */
+  storedSteps = 0;
 
-  constructor(private runner: StepRunner, private manifest: Manifest, private events: LoopEvents = {}, opts: { cacheLimit?: number } = {}) {
+  constructor(private runner: StepRunner, private manifest: Manifest, private events: LoopEvents = {},
+    opts: { cacheLimit?: number; store?: StepStore | null } = {}) {
     this.cacheLimit = opts.cacheLimit ?? 512;
+    this.store = opts.store ?? null;
+  }
+
+  /** Step `key` from the store where one fits (a failing store is a miss: the model runs). */
+  private async stored(key: string, spec: StepSpec): Promise<StepResult | null> {
+    if (!this.store) return null;
+    let r: StepResult | undefined;
+    try { r = await this.store.get(key); } catch { return null; }
+    if (storedStepProblem(r, key, spec) !== null) return null;
+    this.storedSteps++;
+    return { ...r!, ms: 0, stored: true };
   }
 
   /** The results of the current timeline that exist, in order (a prefix). */
@@ -297,7 +338,12 @@ export class MultiActLoop {
         const prev = i === 0 ? null : this.cache.get(this.keys[i - 1])!.action;
         this.events.state?.(seg.id, 'generating');
         try {
-          const [r] = await runStep(this.runner, this.manifest, stepSpec(seg, this.manifest, i), prev, [seg.seed], key);
+          const spec = stepSpec(seg, this.manifest, i);
+          let r = await this.stored(key, spec);
+          if (!r) {
+            [r] = await runStep(this.runner, this.manifest, spec, prev, [seg.seed], key);
+            this.store?.put(r).catch((e) => console.warn(`multiact: step ${i} was not stored: ${(e as Error).message}`));
+          }
           this.remember(r);
         } catch (e) {
           if (this.keys[i] === key) {

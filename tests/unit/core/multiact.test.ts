@@ -1,6 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import {
-  MultiActLoop, assemble, prefixKeys, runStep, stepSpec, type ActorBatch, type MacvaeBatch, type StepResult, type StepRunner,
+  MultiActLoop, assemble, prefixKeys, runStep, stepSpec, storedStepProblem, type ActorBatch, type MacvaeBatch, type StepResult,
+  type StepRunner, type StepStore,
 } from '../../../src/core/multiact';
 import { validateManifest, type Manifest } from '../../../src/core/manifest';
 import { applyEdit, emptyTimeline, newSegment, type Timeline } from '../../../src/core/timeline';
@@ -75,13 +76,22 @@ function runLoop(loop: MultiActLoop, t: Timeline, log: { steps: number[]; resets
   });
 }
 
-function makeLoop(runner: StepRunner, man: Manifest = m) {
+/** A StepStore in memory (what IndexedDB keeps across visits, core/stepStore; e2e appStoredSteps). */
+class MemoryStore implements StepStore {
+  readonly records = new Map<string, StepResult>();
+  gets = 0;
+  fail = false;
+  async get(key: string) { this.gets++; if (this.fail) throw new Error('the store is broken'); return this.records.get(key); }
+  async put(r: StepResult) { if (this.fail) throw new Error('the store is broken'); this.records.set(r.key, structuredClone(r)); }
+}
+
+function makeLoop(runner: StepRunner, man: Manifest = m, store: StepStore | null = null) {
   const log = { steps: [] as number[], resets: [] as number[], states: [] as string[], results: [] as StepResult[] };
   const loop = new MultiActLoop(runner, man, {
     step: (i, r) => { log.steps.push(i); log.results[i] = r; log.results.length = i + 1; },
     reset: (k) => log.resets.push(k),
     state: (id, s, e) => log.states.push(`${id}:${s}${e ? `:${e.message}` : ''}`),
-  });
+  }, { store });
   return { loop, log, run: (t: Timeline) => runLoop(loop, t, log) };
 }
 
@@ -160,6 +170,64 @@ describe('multiact loop', () => {
     await run(t);
     expect(runner.macvaeCalls.length).toBe(5); // all cached
     expect(loop.results().map((r) => r.action)).toEqual(before);
+  });
+
+  it('a later loop on the same store shows the stored steps without the model, frame for frame', async () => {
+    const store = new MemoryStore();
+    const t = timeline(['walk', 'wave', 'kick']);
+    const first = new FakeRunner();
+    const a = makeLoop(first, m, store);
+    await a.run(t);
+    await new Promise((r) => setTimeout(r, 0)); // (puts are not awaited by the loop)
+    expect(store.records.size).toBe(3);
+    expect(a.loop.storedSteps).toBe(0);
+    const second = new FakeRunner();
+    const b = makeLoop(second, m, store);
+    await b.run(t);
+    expect(second.actorCalls.length + second.macvaeCalls.length).toBe(0);
+    expect(b.loop.storedSteps).toBe(3);
+    expect(b.log.results.map((r) => r.stored)).toEqual([true, true, true]);
+    expect(assemble(b.loop.results())).toEqual(assemble(a.loop.results()));
+    // an edit of chip 2 misses from there on: the model runs for steps 1 and 2 only
+    await b.run(applyEdit(t, { kind: 'update', id: 's2', patch: { seed: 4242 } }).timeline);
+    expect(second.actorCalls.length).toBe(0);
+    expect(second.macvaeCalls.length).toBe(2);
+  });
+
+  it('a stored step that does not fit is not used, and a failing store is a miss', async () => {
+    const store = new MemoryStore();
+    const t = timeline(['walk', 'wave']);
+    const a = makeLoop(new FakeRunner(), m, store);
+    await a.run(t);
+    await new Promise((r) => setTimeout(r, 0));
+    const [k0, k1] = prefixKeys(t, m);
+    const good = store.records.get(k1)!;
+    const spec = stepSpec(t.segments[1], m, 1);
+    expect(storedStepProblem(good, k1, spec)).toBeNull();
+    expect(storedStepProblem(undefined, k1, spec)).toBe('none stored');
+    expect(storedStepProblem(good, k0, spec)).toMatch(/^key /);
+    expect(storedStepProblem({ ...good, seed: good.seed + 1 }, k1, spec)).toMatch(/seed/);
+    expect(storedStepProblem({ ...good, action: good.action.slice(1) }, k1, spec)).toMatch(/frame arrays/);
+    const nan = good.action.slice(); nan[7] = NaN;
+    expect(storedStepProblem({ ...good, action: nan }, k1, spec)).toBe('a non-finite value at 7');
+    // a corrupt record: the model runs for that step, and its result replaces the record
+    store.records.set(k1, { ...good, action: nan });
+    const runner = new FakeRunner();
+    const b = makeLoop(runner, m, store);
+    await b.run(t);
+    expect(runner.actorCalls.length).toBe(0);
+    expect(runner.macvaeCalls.length).toBe(1);
+    expect(b.log.results.map((r) => !!r.stored)).toEqual([true, false]);
+    await new Promise((r) => setTimeout(r, 0));
+    expect(storedStepProblem(store.records.get(k1), k1, spec)).toBeNull();
+    // a store that throws: every step is generated, nothing fails
+    store.fail = true;
+    const runner2 = new FakeRunner();
+    const c = makeLoop(runner2, m, store);
+    await c.run(t);
+    expect(runner2.actorCalls.length + runner2.macvaeCalls.length).toBe(2);
+    expect(c.log.states.some((s) => s.includes('error'))).toBe(false);
+    expect(assemble(c.loop.results())).toEqual(assemble(a.loop.results()));
   });
 
   it('prefix keys depend on the prefix only', () => {

@@ -1,0 +1,67 @@
+/**
+ * Steps kept on this device (core/stepStore, IndexedDB): a second visit of the same link shows the
+ * steps generated on the first one, the same frames, without asking the model; `?stored=0` generates
+ * them again (the same frames: same build and backend); the store keeps at most its limit, the oldest
+ * written going first.
+ * Run: node --test tests/e2e/appStoredSteps.test.mjs
+ */
+import assert from 'node:assert/strict';
+import { after, before, describe, it } from 'node:test';
+import { startApp } from './harness.mjs';
+import { appReady, replaceWithLabels, waitGenerated } from './appHelpers.mjs';
+
+const state = (page) => page.evaluate(() => {
+  const a = window.__multiact.app;
+  let h = 0x811c9dc5; // FNV-1a over the frames' float bits
+  const bits = new Uint32Array(new Float32Array(window.__multiact.frames()).buffer);
+  for (const b of bits) h = Math.imul(h ^ b, 0x01000193) >>> 0;
+  return { stored: a.loop.storedSteps, frames: bits.length / 315, hash: h, stepTimes: a.stepTimes.slice(), status: window.__multiact.genStatus().text };
+});
+
+describe('steps kept on this device', { timeout: 600_000 }, () => {
+  let app;
+  before(async () => { app = await startApp({ viewport: { width: 1280, height: 800 } }); });
+  after(async () => { await app?.close(); });
+
+  it('a second visit of a link shows the first visit\'s steps without the model; ?stored=0 generates them again', async (t) => {
+    const { page, errors } = await app.open('?demo=0');
+    await appReady(page, 120_000);
+    const labels = await page.$$eval('.palette-chip', (els) => els.map((e) => e.dataset.label));
+    await replaceWithLabels(page, [labels[0], labels[3], labels[5]], 9100);
+    await waitGenerated(page, 3, 300_000);
+    const first = await state(page);
+    const link = await page.evaluate(() => window.__multiact.shareUrl());
+    t.diagnostic(`first visit: ${first.frames} frames, hash ${first.hash}, steps ${first.stepTimes.map(Math.round).join('/')} ms, stored ${first.stored}`);
+    assert.equal(first.stored, 0, 'a fresh profile had stored steps');
+    await page.waitForTimeout(300); // (the puts are not awaited)
+
+    const hash = link.slice(link.indexOf('#'));
+    const second = await app.open(`?demo=0${hash}`);
+    await waitGenerated(second.page, 3, 300_000);
+    const again = await state(second.page);
+    t.diagnostic(`second visit: stored ${again.stored}, steps ${again.stepTimes.join('/')} ms; status "${again.status}"`);
+    assert.equal(again.stored, 3, 'the second visit did not use the stored steps');
+    assert.deepEqual(again.stepTimes, [0, 0, 0], 'the model ran on the second visit');
+    assert.equal(again.hash, first.hash, 'the stored steps are not the frames of the first visit');
+    assert.match(again.status, /All 3 actions generated/);
+
+    const fresh = await app.open(`?demo=0&stored=0${hash}`);
+    await waitGenerated(fresh.page, 3, 300_000);
+    const regenerated = await state(fresh.page);
+    t.diagnostic(`?stored=0: stored ${regenerated.stored}, steps ${regenerated.stepTimes.map(Math.round).join('/')} ms`);
+    assert.equal(regenerated.stored, 0);
+    assert.ok(regenerated.stepTimes.every((ms) => ms > 0), 'with ?stored=0 a step was not generated');
+    assert.equal(regenerated.hash, first.hash, 'the model gave other frames for the same link');
+
+    // the limit: a store of 2 keeps the last two written
+    const kept = await second.page.evaluate(async () => {
+      const Store = window.__multiact.app.loop.store.constructor;
+      const s = new Store(`limit-test-${Date.now()}`, 2);
+      const step = (k) => ({ key: k, transition: new Float32Array(0), action: new Float32Array(315), transLen: 0, currLen: 1, seed: 1, ms: 1 });
+      for (const k of ['a', 'b', 'c']) { await s.put(step(k)); await new Promise((r) => setTimeout(r, 5)); }
+      return Promise.all(['a', 'b', 'c'].map(async (k) => (await s.get(k)) !== undefined));
+    });
+    assert.deepEqual(kept, [false, true, true], 'the oldest record was not the one deleted');
+    assert.deepEqual([...errors, ...second.errors, ...fresh.errors], []);
+  });
+});
