@@ -164,7 +164,8 @@ async function workerTimeline(page, pageOrigin) {
  * The first frame's critical path in phases (ms each, from the page's and the worker's marks):
  * boot (navigation -> worker created), worker_start (-> worker script running), runtime (-> WASM
  * runtime started), models (load asked -> models fetched and hashed), session (-> first session
- * made), first_step (-> first step's result in the page), draw (-> first generated frame presented).
+ * made), first_step (-> first step's result in the page), stored_step (a later visit's step from
+ * the store: generator started -> step in the page), draw (-> first generated frame presented).
  * Phases that run in parallel overlap; `sum` is not the total. Wall clock, so it grows with load;
  * read it beside `cpu` (CPU ms of Chromium's processes over the same visit).
  */
@@ -182,7 +183,10 @@ export function criticalPath(r) {
     manifest: m['app:manifest'] ?? null,
     models: d('worker:load', 'worker:fetched'),
     session: m['worker:sessions'] !== undefined ? m['worker:sessions'] - Math.max(m['worker:runtime'] ?? 0, m['worker:fetched'] ?? 0) : null,
-    first_step: d('worker:sessions', 'app:step0'),
+    // a step read from the store (r.stored_steps > 0 on a later visit) waits on no session: its
+    // phase is the store read, from the generator's start to the step in the page
+    first_step: r.stored_steps > 0 ? null : d('worker:sessions', 'app:step0'),
+    stored_step: r.stored_steps > 0 ? d('app:generator', 'app:step0') : null,
     draw: m['app:step0'] !== undefined ? r.ms - m['app:step0'] : null,
     main_eval: m['main:eval'] ?? null,
   };
