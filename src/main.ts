@@ -29,7 +29,7 @@ import { PlayerControls } from './viewer/PlayerControls';
 import { CameraControls } from './viewer/CameraControls';
 import { RenderStats } from './viewer/RenderStats';
 import { Viewer, type CameraView } from './viewer/Viewer';
-import { earlyWorker } from './earlyWorker';
+import { earlyWorker, earlyWorkerDeferred } from './earlyWorker';
 import { MenuToggle } from './app/MenuToggle';
 import { wireSkipLinks } from './app/skipLinks';
 import { BodySelect, chooseBodyKind, loadBodyChoice, MANNEQUIN_FILE, readBodyPref, saveBodyPref, type BodyKind } from './app/BodyChoice';
@@ -162,7 +162,7 @@ const els = {
   stage, palette: byId('palette'), timeline: byId('timeline'), inspector: byId('inspector'),
   toolbar: byId('toolbar'), status: byId('gen-status'), now: byId('now'), notes: byId('timeline-notes'),
 };
-let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, status, source: choice.then((c) => c.source), worker: earlyWorker, demo, storedSteps });
+let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, status, source: choice.then((c) => c.source), worker: earlyWorker, workerDeferred: earlyWorkerDeferred, demo, storedSteps });
 
 // The model and body bar (not in the embed widget): model picker, "Load SMPL-H".
 const bar = document.createElement('div');

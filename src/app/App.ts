@@ -11,6 +11,7 @@ import { assemble, MultiActLoop, type ActorBatch, type MacvaeBatch, type Segment
 import { randomSeed } from '../core/rng';
 import { decodeShareLink, encodeShareLink } from '../core/shareLink';
 import { bundleScope, IdbStepStore } from '../core/stepStore';
+import { rememberStoredLink } from '../core/storedLinks';
 import {
   canRedo, canUndo, commit, emptyHistory, emptyTimeline, newSegment, redo, timelineFromUnknown, undo,
   type Edit, type History, type Timeline,
@@ -71,6 +72,12 @@ export interface AppOptions {
    * the user's local model files). Default true; false with `?stored=0`.
    */
   storedSteps?: boolean;
+  /**
+   * The early `worker` waits to be asked before it starts its WASM runtime (earlyWorker.ts: a link
+   * whose steps are all stored). The models' load is then put off until the first motion is on
+   * screen; a step that misses the store loads them itself.
+   */
+  workerDeferred?: boolean;
 }
 
 interface Alternatives {
@@ -474,17 +481,27 @@ export class App {
       idle: () => {
         this.spaceDraws(false);
         const n = this.timeline.segments.length;
+        // every step of this link is now in the store: a later visit of it may put off the runtime
+        if (store && n && this.loop?.results().length === n) rememberStoredLink(this.localStorage(), this.win.location.hash);
         if (n) this.status.info('timeline', `All ${n} action${n > 1 ? 's' : ''} generated: ${seconds(this.viewer.numFrames)} of motion.`);
       },
     }, { store });
-    client.load().catch((e) => {
+    const load = () => client.load().catch((e) => {
       this.underway();
       this.status.error('model', 'Could not start the model', [(e as Error).message], 'The timeline is kept; press Retry to try again.', () => this.loop?.retry());
     });
+    // A deferred worker (a link whose steps are stored) loads once the first motion is on screen.
+    if (this.opts.workerDeferred && store) void this.generatorUnderway.then(() => this.viewer.motionPresented(2000)).then(load);
+    else void load();
+    this.opts.workerDeferred = false; // (a re-mounted app's worker is a new one)
     this.loop.setTimeline(this.timeline);
   }
 
   private renderPending = false;
+
+  private localStorage(): Storage | null {
+    try { return this.win.localStorage; } catch { return null; }
+  }
 
   /** Spaces the viewer's draws while the generator works, with software WebGL only (SOFTWARE_BUSY_DRAW_MS). */
   private spaceDraws(busy: boolean): void {

@@ -5,7 +5,8 @@
  * Backend: WASM by default (multi-threaded when the page is cross-origin isolated, else one
  * thread); where WebGPU gives an adapter, both are warmed up and the faster one is kept (or the one
  * `prefer` names); with WASM alone there is no warm-up, the first request runs at once. The WASM
- * runtime starts as the worker starts, before the models arrive. Any
+ * runtime starts as the worker starts, before the models arrive, except in a worker named
+ * DEFERRED_WORKER_NAME, where it starts with the first `load`. Any
  * failure falls back to WASM with a note. Requests run one at a time.
  */
 import wasmUrl from 'onnxruntime-web/ort-wasm-simd-threaded.wasm?url';
@@ -18,7 +19,7 @@ import { OrtStepRunner, verifyModelBytes, type OrtModule } from './ortRunner';
 import { configureWasm, startWasmRuntime } from './startRuntime';
 import { wasmThreads } from './wasmThreads';
 import {
-  requestProblem, toErrorData, transferables, type Backend, type LoadInfo, type ModelFile, type WorkerRequest, type WorkerResponse,
+  DEFERRED_WORKER_NAME, requestProblem, toErrorData, transferables, type Backend, type LoadInfo, type ModelFile, type WorkerRequest, type WorkerResponse,
 } from './protocol';
 
 declare const self: DedicatedWorkerGlobalScope;
@@ -70,15 +71,24 @@ const gpuProbe = webgpuAvailable();
  * The WASM runtime starts as the worker starts, while the page reads the manifest and the models
  * download (startRuntime.ts), without waiting for the WebGPU probe: WASM sessions always come from
  * this plain build, and the WebGPU build (which carries its own WASM) is imported only for a
- * WebGPU session.
+ * WebGPU session. A worker named DEFERRED_WORKER_NAME starts it with the first load instead: on a
+ * later visit that shows stored steps, its compile took the CPU the page's first draw needed.
  */
-const wasmRuntime: Promise<OrtFull> = (async () => {
-  const ort = ortWasm as unknown as OrtFull;
-  await startWasmRuntime(ort, { wasmUrl, threads: threads() });
-  mark('runtime');
-  return ort;
-})();
-wasmRuntime.catch(() => {}); // an error surfaces where load() awaits it
+let wasmRuntimeStarted: Promise<OrtFull> | null = null;
+function wasmRuntime(): Promise<OrtFull> {
+  if (!wasmRuntimeStarted) {
+    mark('runtime-start');
+    wasmRuntimeStarted = (async () => {
+      const ort = ortWasm as unknown as OrtFull;
+      await startWasmRuntime(ort, { wasmUrl, threads: threads() });
+      mark('runtime');
+      return ort;
+    })();
+    wasmRuntimeStarted.catch(() => {}); // an error surfaces where load() awaits it
+  }
+  return wasmRuntimeStarted;
+}
+if (self.name !== DEFERRED_WORKER_NAME) void wasmRuntime();
 
 async function webgpuAvailable(): Promise<boolean> {
   const gpu = (self.navigator as Navigator & { gpu?: { requestAdapter(): Promise<unknown> } }).gpu;
@@ -108,6 +118,7 @@ async function load(id: number, models: ModelFile[], prefer: 'auto' | Backend): 
   const t0 = performance.now();
   const notes: string[] = [];
   mark('load');
+  if (prefer !== 'webgpu') void wasmRuntime(); // (a deferred worker's runtime starts here, beside the models' download)
   const gpuP = prefer !== 'wasm' ? gpuProbe : Promise.resolve(false);
   const files = await Promise.all(models.map(async (f) => ({ f, bytes: await fetchModel(f, id) })));
   mark('fetched');
@@ -128,7 +139,7 @@ async function load(id: number, models: ModelFile[], prefer: 'auto' | Backend): 
     executionProviders: [ep], graphOptimizationLevel: 'all',
   }, { defer: 'macvae' });
   const buildWasm = async () => {
-    const ort = await wasmRuntime;
+    const ort = await wasmRuntime();
     mark('ort-imported');
     post({ type: 'progress', id, message: 'starting the model (WASM)' });
     const r = await build(ort, 'wasm');

@@ -5,6 +5,12 @@
 import type { ActorBatch, MacvaeBatch } from '../core/multiact';
 
 export type Backend = 'wasm' | 'webgpu';
+
+/**
+ * The worker's name (`new Worker(url, { name })`) when its WASM runtime should start with the first
+ * `load` request instead of at once: a later visit of a link whose steps are all stored (earlyWorker.ts).
+ */
+export const DEFERRED_WORKER_NAME = 'multiact-generator:deferred';
 export type BackendPreference = 'auto' | Backend;
 
 /** A model file to load: URL, and the size and sha256 the manifest promises. */

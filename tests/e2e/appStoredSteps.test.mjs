@@ -1,14 +1,15 @@
 /**
  * Steps kept on this device (core/stepStore, IndexedDB): a second visit of the same link shows the
  * steps generated on the first one, the same frames, without asking the model; `?stored=0` generates
- * them again (the same frames: same build and backend); the store keeps at most its limit, the oldest
- * written going first.
+ * them again (the same frames: same build and backend); a visit of a link stored whole starts the
+ * runtime only after its first motion (core/storedLinks, earlyWorker.ts) and still generates an added
+ * chip; the store keeps at most its limit, the oldest written going first.
  * Run: node --test tests/e2e/appStoredSteps.test.mjs
  */
 import assert from 'node:assert/strict';
 import { after, before, describe, it } from 'node:test';
 import { startApp } from './harness.mjs';
-import { appReady, replaceWithLabels, waitGenerated } from './appHelpers.mjs';
+import { appReady, dragChip, replaceWithLabels, waitGenerated } from './appHelpers.mjs';
 
 const state = (page) => page.evaluate(() => {
   const a = window.__multiact.app;
@@ -44,6 +45,27 @@ describe('steps kept on this device', { timeout: 600_000 }, () => {
     assert.deepEqual(again.stepTimes, [0, 0, 0], 'the model ran on the second visit');
     assert.equal(again.hash, first.hash, 'the stored steps are not the frames of the first visit');
     assert.match(again.status, /All 3 actions generated/);
+    // that visit came from a link and stored all of it (core/storedLinks): a later visit of the link
+    // starts the generator's runtime only once its motion is on screen (earlyWorker.ts); the second
+    // one, which had no such note, started it with the worker
+    const order = (page) => page.evaluate(async () => {
+      while (!performance.getEntriesByName('worker:runtime-start').length) await new Promise((r) => setTimeout(r, 50));
+      const at = (n) => performance.getEntriesByName(n)[0]?.startTime;
+      return { workerStart: at('worker:start'), runtimeStart: at('worker:runtime-start'), motion: at('viewer:motion-render') };
+    });
+    const o2 = await order(second.page);
+    const third = await app.open(`?demo=0${hash}`);
+    await waitGenerated(third.page, 3, 300_000);
+    const o3 = await order(third.page);
+    t.diagnostic(`runtime start / first motion drawn (ms): second visit ${o2.runtimeStart.toFixed(0)} / ${o2.motion.toFixed(0)}, third ${o3.runtimeStart.toFixed(0)} / ${o3.motion.toFixed(0)}`);
+    assert.ok(o2.runtimeStart < o2.motion, 'without the note the runtime did not start with the worker');
+    assert.ok(o3.runtimeStart > o3.motion, 'the third visit started the runtime before its stored motion was drawn');
+    // and the deferred worker still generates: one more chip comes from the model
+    await dragChip(third.page, labels[1]);
+    await waitGenerated(third.page, 4, 300_000);
+    const more = await state(third.page);
+    assert.equal(more.stored, 3);
+    assert.ok(more.stepTimes[3] > 0, `the added chip was not generated (step times ${more.stepTimes.join('/')})`);
 
     const fresh = await app.open(`?demo=0&stored=0${hash}`);
     await waitGenerated(fresh.page, 3, 300_000);
@@ -62,6 +84,6 @@ describe('steps kept on this device', { timeout: 600_000 }, () => {
       return Promise.all(['a', 'b', 'c'].map(async (k) => (await s.get(k)) !== undefined));
     });
     assert.deepEqual(kept, [false, true, true], 'the oldest record was not the one deleted');
-    assert.deepEqual([...errors, ...second.errors, ...fresh.errors], []);
+    assert.deepEqual([...errors, ...second.errors, ...third.errors, ...fresh.errors], []);
   });
 });
