@@ -31,7 +31,8 @@ describe('draw spacing with software WebGL', { timeout: 600_000 }, () => {
     const labels = await page.$$eval('.palette-chip', (els) => els.map((e) => e.dataset.label));
     await replaceWithLabels(page, Array.from({ length: 8 }, (_, i) => labels[i % labels.length]), 700);
     await waitGenerated(page, 8, 300_000);
-    await page.waitForTimeout(500);
+    // enough idle display frames to count on (under load a frame took 70 ms, and 500 ms gave 7 of them)
+    await page.waitForFunction(() => window.__drawLog.filter((r) => r[2] === 0 && r[3]).length >= 30, null, { timeout: 60_000 });
     const log = await page.evaluate(() => window.__drawLog);
     const drawsAt = (pred) => log.filter((r, i) => i > 0 && r[1] > log[i - 1][1] && pred(r, i)).map((r) => r[0]);
     // draws made while the spacing was on (the frame's own setting, and the one before it)
@@ -47,8 +48,11 @@ describe('draw spacing with software WebGL', { timeout: 600_000 }, () => {
     assert.equal(last[2], 0, 'the spacing stayed on after all steps were generated');
     assert.equal(last[3], true);
     // idle and playing: it draws on (nearly) every display frame again
-    const idleDraws = drawsAt((r) => r[2] === 0 && r[3]);
-    const idleFrames = log.filter((r) => r[2] === 0 && r[3]).length;
+    // (from the 5th idle frame on: a draw started while generating may still hold the first ones)
+    const idleAt = log.map((r, i) => (r[2] === 0 && r[3] ? i : -1)).filter((i) => i >= 0).slice(4);
+    const idleSet = new Set(idleAt);
+    const idleDraws = drawsAt((r, i) => idleSet.has(i));
+    const idleFrames = idleAt.length;
     t.diagnostic(`idle: ${idleDraws.length} draws in ${idleFrames} display frames`);
     assert.ok(idleDraws.length >= idleFrames * 0.5, `idle and playing, only ${idleDraws.length} draws in ${idleFrames} display frames`);
     assert.deepEqual(errors, []);
