@@ -7,6 +7,7 @@
  * Headless: takes an `IDBFactory` (the browser's `indexedDB`); every failure is a rejected
  * promise with a message naming what went wrong (private mode, quota, blocked upgrade).
  */
+import { idbDone, idbOpen, idbRequest } from './idb';
 
 export interface StoredBody {
   name: string;
@@ -20,21 +21,6 @@ const STORE = 'body';
 const KEY = 'smplh';
 const W = 'bodyStore';
 
-function req<T>(r: IDBRequest<T>, what: string): Promise<T> {
-  return new Promise((resolve, reject) => {
-    r.onsuccess = () => resolve(r.result);
-    r.onerror = () => reject(new Error(`${W}: could not ${what}: ${r.error?.message ?? 'unknown IndexedDB error'}`));
-  });
-}
-
-function done(tx: IDBTransaction, what: string): Promise<void> {
-  return new Promise((resolve, reject) => {
-    tx.oncomplete = () => resolve();
-    tx.onerror = () => reject(new Error(`${W}: could not ${what}: ${tx.error?.message ?? 'unknown IndexedDB error'}`));
-    tx.onabort = () => reject(new Error(`${W}: could not ${what}: ${tx.error?.message ?? 'the transaction was aborted (quota?)'}`));
-  });
-}
-
 export class BodyStore {
   private db: Promise<IDBDatabase> | null = null;
 
@@ -47,13 +33,8 @@ export class BodyStore {
   private open(): Promise<IDBDatabase> {
     if (!this.idb) return Promise.reject(new Error(`${W}: this browser gives no IndexedDB (private mode?); the body cannot be kept`));
     if (!this.db) {
-      const r = this.idb.open(DB, 1);
-      r.onupgradeneeded = () => { if (!r.result.objectStoreNames.contains(STORE)) r.result.createObjectStore(STORE); };
-      this.db = new Promise<IDBDatabase>((resolve, reject) => {
-        r.onsuccess = () => resolve(r.result);
-        r.onerror = () => reject(new Error(`${W}: could not open IndexedDB: ${r.error?.message ?? 'unknown error'}`));
-        r.onblocked = () => reject(new Error(`${W}: IndexedDB is blocked by another tab of this page; close it and retry`));
-      });
+      const upgrade = (db: IDBDatabase) => { if (!db.objectStoreNames.contains(STORE)) db.createObjectStore(STORE); };
+      this.db = idbOpen(this.idb, DB, upgrade, W, 'IndexedDB is blocked by another tab of this page; close it and retry');
       this.db.catch(() => { this.db = null; });
     }
     return this.db;
@@ -65,14 +46,14 @@ export class BodyStore {
     const tx = db.transaction(STORE, 'readwrite');
     const copy = new Uint8Array(bytes); // own buffer: the caller's may be transferred or reused
     tx.objectStore(STORE).put({ name, bytes: copy, savedAt: Date.now() }, KEY);
-    await done(tx, 'keep the body file');
+    await idbDone(tx, W, 'keep the body file');
   }
 
   /** The kept file, or null when none was kept. */
   async load(): Promise<StoredBody | null> {
     const db = await this.open();
     const tx = db.transaction(STORE, 'readonly');
-    const v = await req(tx.objectStore(STORE).get(KEY), 'read the kept body file') as unknown;
+    const v = await idbRequest(tx.objectStore(STORE).get(KEY), W, 'read the kept body file') as unknown;
     if (v === undefined || v === null) return null;
     const o = v as { name?: unknown; bytes?: unknown; savedAt?: unknown };
     if (typeof o.name !== 'string' || !(o.bytes instanceof Uint8Array) || typeof o.savedAt !== 'number') {
@@ -86,6 +67,6 @@ export class BodyStore {
     const db = await this.open();
     const tx = db.transaction(STORE, 'readwrite');
     tx.objectStore(STORE).delete(KEY);
-    await done(tx, 'forget the kept body file');
+    await idbDone(tx, W, 'forget the kept body file');
   }
 }

@@ -10,6 +10,7 @@
  * Headless: takes an `IDBFactory` (the browser's `indexedDB`); every failure is a rejected promise
  * naming what went wrong, which the loop treats as a miss.
  */
+import { idbDone, idbOpen, idbRequest } from './idb';
 import type { Manifest } from './manifest';
 import type { StepResult, StepStore } from './multiact';
 
@@ -27,21 +28,6 @@ export function bundleScope(m: Manifest): string {
   return `${m.id}:${m.models.map((e) => `${e.kind}=${e.sha256}`).sort().join(',')}`;
 }
 
-function req<T>(r: IDBRequest<T>, what: string): Promise<T> {
-  return new Promise((resolve, reject) => {
-    r.onsuccess = () => resolve(r.result);
-    r.onerror = () => reject(new Error(`${W}: could not ${what}: ${r.error?.message ?? 'unknown IndexedDB error'}`));
-  });
-}
-
-function done(tx: IDBTransaction, what: string): Promise<void> {
-  return new Promise((resolve, reject) => {
-    tx.oncomplete = () => resolve();
-    tx.onerror = () => reject(new Error(`${W}: could not ${what}: ${tx.error?.message ?? 'unknown IndexedDB error'}`));
-    tx.onabort = () => reject(new Error(`${W}: could not ${what}: ${tx.error?.message ?? 'the transaction was aborted (quota?)'}`));
-  });
-}
-
 export class IdbStepStore implements StepStore {
   private db: Promise<IDBDatabase> | null = null;
 
@@ -56,15 +42,10 @@ export class IdbStepStore implements StepStore {
   private open(): Promise<IDBDatabase> {
     if (!this.idb) return Promise.reject(new Error(`${W}: this browser gives no IndexedDB (private mode?)`));
     if (!this.db) {
-      const r = this.idb.open(DB, 1);
-      r.onupgradeneeded = () => {
-        if (!r.result.objectStoreNames.contains(STORE)) r.result.createObjectStore(STORE, { keyPath: 'id' }).createIndex(BY_TIME, 'at');
+      const upgrade = (db: IDBDatabase) => {
+        if (!db.objectStoreNames.contains(STORE)) db.createObjectStore(STORE, { keyPath: 'id' }).createIndex(BY_TIME, 'at');
       };
-      this.db = new Promise<IDBDatabase>((resolve, reject) => {
-        r.onsuccess = () => resolve(r.result);
-        r.onerror = () => reject(new Error(`${W}: could not open IndexedDB: ${r.error?.message ?? 'unknown error'}`));
-        r.onblocked = () => reject(new Error(`${W}: IndexedDB is blocked by another tab of this page`));
-      });
+      this.db = idbOpen(this.idb, DB, upgrade, W, 'IndexedDB is blocked by another tab of this page');
       this.db.catch(() => { this.db = null; });
     }
     return this.db;
@@ -72,7 +53,7 @@ export class IdbStepStore implements StepStore {
 
   async get(key: string): Promise<StepResult | undefined> {
     const db = await this.open();
-    const rec = await req(db.transaction(STORE, 'readonly').objectStore(STORE).get(`${this.scope}|${key}`), `read step ${key}`) as StepRecord | undefined;
+    const rec = await idbRequest(db.transaction(STORE, 'readonly').objectStore(STORE).get(`${this.scope}|${key}`), W, `read step ${key}`) as StepRecord | undefined;
     return rec?.result;
   }
 
@@ -83,7 +64,7 @@ export class IdbStepStore implements StepStore {
     const { stored: _, ...plain } = result;
     st.put({ id: `${this.scope}|${result.key}`, at: Date.now(), result: plain } satisfies StepRecord);
     // over the limit: delete the oldest written
-    const count = await req(st.count(), 'count the stored steps');
+    const count = await idbRequest(st.count(), W, 'count the stored steps');
     let extra = count - this.limit;
     if (extra > 0) {
       const cur = st.index(BY_TIME).openKeyCursor();
@@ -98,7 +79,7 @@ export class IdbStepStore implements StepStore {
         cur.onerror = () => reject(new Error(`${W}: could not trim the stored steps: ${cur.error?.message ?? 'unknown error'}`));
       });
     }
-    await done(tx, `store step ${result.key}`);
+    await idbDone(tx, W, `store step ${result.key}`);
   }
 
   /** Deletes every stored step (of every bundle). */
@@ -106,6 +87,6 @@ export class IdbStepStore implements StepStore {
     const db = await this.open();
     const tx = db.transaction(STORE, 'readwrite');
     tx.objectStore(STORE).clear();
-    await done(tx, 'clear the stored steps');
+    await idbDone(tx, W, 'clear the stored steps');
   }
 }
