@@ -8,15 +8,14 @@
  * when a step misses the store). On a 2-core machine the runtime's compile had taken the CPU that
  * the page's first draw needed.
  */
+import { pageStorage } from './app/pageStorage';
 import { linkStored } from './core/storedLinks';
 import { DEFERRED_WORKER_NAME } from './worker/protocol';
 
 performance.mark('boot:worker');
 
-function storage(): Storage | null { try { return window.localStorage; } catch { return null; } }
-
 /** Whether the early worker waits for the page before starting its runtime. */
-export const earlyWorkerDeferred = new URLSearchParams(location.search).get('stored') !== '0' && linkStored(storage(), location.hash);
+export const earlyWorkerDeferred = new URLSearchParams(location.search).get('stored') !== '0' && linkStored(pageStorage(), location.hash);
 
 export const earlyWorker = new Worker(new URL('./worker/generator.worker.ts', import.meta.url),
   { type: 'module', name: earlyWorkerDeferred ? DEFERRED_WORKER_NAME : 'multiact-generator' });

@@ -30,6 +30,7 @@ import { CameraControls } from './viewer/CameraControls';
 import { RenderStats } from './viewer/RenderStats';
 import { Viewer, type CameraView } from './viewer/Viewer';
 import { earlyWorker, earlyWorkerDeferred } from './earlyWorker';
+import { pageStorage } from './app/pageStorage';
 import { MenuToggle } from './app/MenuToggle';
 import { wireSkipLinks } from './app/skipLinks';
 import { BodySelect, chooseBodyKind, loadBodyChoice, MANNEQUIN_FILE, readBodyPref, saveBodyPref, type BodyKind } from './app/BodyChoice';
@@ -47,8 +48,7 @@ const storedSteps = params.get('stored') !== '0'; // ?stored=0: generate every s
 const backendParam = params.get('backend');
 const prefer: BackendPreference = backendParam === 'wasm' || backendParam === 'webgpu' ? backendParam : 'auto';
 /** `?body=mannequin|detailed`, else the full page's saved choice, else the mannequin (also in embeds). */
-function storage(): Storage | null { try { return window.localStorage; } catch { return null; } }
-const bodyPick = chooseBodyKind(params.get('body'), embed ? null : readBodyPref(storage()), embed);
+const bodyPick = chooseBodyKind(params.get('body'), embed ? null : readBodyPref(pageStorage()), embed);
 if (embed) document.body.classList.add('embed');
 else new MenuToggle(byId<HTMLButtonElement>('menu-toggle'), document.body);
 wireSkipLinks(document);
@@ -198,7 +198,7 @@ let picker: ModelPicker | null = null;
 
 /** Shows the other CC0 body: same skeleton, so the motion, timeline and link are unchanged. */
 async function switchBody(kind: BodyKind): Promise<void> {
-  saveBodyPref(storage(), kind);
+  saveBodyPref(pageStorage(), kind);
   const c = await choice;
   try {
     const loaded = await loadBodyChoice(kind, c.manifest?.body ?? null, ownBodyUrl(c), MANNEQUIN_URL, fetchBytes);

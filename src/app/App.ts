@@ -21,6 +21,7 @@ import { sha256Hex } from '../worker/ortRunner';
 import type { BackendPreference, ModelFile } from '../worker/protocol';
 import type { Viewer } from '../viewer/Viewer';
 import { Autosave } from './autosave';
+import { pageStorage } from './pageStorage';
 import { demoTimeline, modelNote } from './demo';
 import { CleanupControls } from './CleanupControls';
 import { EmbedApi, embedCode } from './embed';
@@ -482,7 +483,7 @@ export class App {
         this.spaceDraws(false);
         const n = this.timeline.segments.length;
         // every step of this link is now in the store: a later visit of it may put off the runtime
-        if (store && n && this.loop?.results().length === n) rememberStoredLink(this.localStorage(), this.win.location.hash);
+        if (store && n && this.loop?.results().length === n) rememberStoredLink(pageStorage(this.win), this.win.location.hash);
         if (n) this.status.info('timeline', `All ${n} action${n > 1 ? 's' : ''} generated: ${seconds(this.viewer.numFrames)} of motion.`);
       },
     }, { store });
@@ -498,10 +499,6 @@ export class App {
   }
 
   private renderPending = false;
-
-  private localStorage(): Storage | null {
-    try { return this.win.localStorage; } catch { return null; }
-  }
 
   /** Spaces the viewer's draws while the generator works, with software WebGL only (SOFTWARE_BUSY_DRAW_MS). */
   private spaceDraws(busy: boolean): void {

@@ -4,6 +4,7 @@
  */
 import type { Manifest } from '../core/manifest';
 import { timelineFromUnknown, type Timeline } from '../core/timeline';
+import { pageStorage } from './pageStorage';
 
 export const AUTOSAVE_KEY = 'multiact-web.timeline.v1';
 
@@ -12,19 +13,12 @@ export interface StorageLike {
   setItem(k: string, v: string): void;
 }
 
-function storage(): StorageLike | null {
-  try {
-    return globalThis.localStorage ?? null;
-  } catch {
-    return null; // some sandboxed iframes throw on access
-  }
-}
 
 export class Autosave {
   private timer: ReturnType<typeof setTimeout> | null = null;
   lastError: string | null = null;
 
-  constructor(private store: StorageLike | null = storage(), private delayMs = 250) {}
+  constructor(private store: StorageLike | null = pageStorage(), private delayMs = 250) {}
 
   /** The saved timeline for this manifest (validated), or null when nothing usable was saved. */
   load(m: Manifest): { timeline: Timeline; problems: string[] } | null {
