@@ -21,11 +21,11 @@ describe('draw spacing with software WebGL', { timeout: 600_000 }, () => {
     await appReady(page, 120_000);
     const info = await page.evaluate(() => window.__multiact.rendering());
     assert.equal(info.software, true, `this test needs software WebGL; the renderer is ${info.renderer}`);
-    // a record of (time, drawCount, drawEveryMs, idle) at every display frame
+    // a record of (time, drawCount, drawEveryMs, idle, numFrames) at every display frame
     await page.evaluate(() => {
       const v = window.__multiact.app.viewer;
       const log = (window.__drawLog = []);
-      const tick = (ts) => { log.push([ts, v.drawCount, v.drawEveryMs, window.__multiact.idle()]); if (log.length < 20000) requestAnimationFrame(tick); };
+      const tick = (ts) => { log.push([ts, v.drawCount, v.drawEveryMs, window.__multiact.idle(), v.numFrames]); if (log.length < 20000) requestAnimationFrame(tick); };
       requestAnimationFrame(tick);
     });
     const labels = await page.$$eval('.palette-chip', (els) => els.map((e) => e.dataset.label));
@@ -37,13 +37,17 @@ describe('draw spacing with software WebGL', { timeout: 600_000 }, () => {
     const drawsAt = (pred) => log.filter((r, i) => i > 0 && r[1] > log[i - 1][1] && pred(r, i)).map((r) => r[0]);
     // draws made while the spacing was on (the frame's own setting, and the one before it)
     const spaced = drawsAt((r, i) => r[2] > 0 && log[i - 1][2] > 0);
-    const gaps = spaced.slice(1).map((x, i) => x - spaced[i]);
+    // The motion's first draw is never put off (Viewer.drawEveryMs): the gap that ends on it is not a spaced one.
+    const firstMotionDraw = drawsAt((r) => r[4] > 0)[0];
+    const gaps = spaced.slice(1).map((x, i) => (x === firstMotionDraw ? Infinity : x - spaced[i]));
+    const finite = gaps.filter(Number.isFinite);
     const busyMs = log.filter((r) => r[2] > 0).length ? log.filter((r) => r[2] > 0).at(-1)[0] - log.find((r) => r[2] > 0)[0] : 0;
-    t.diagnostic(`spacing on for ${busyMs.toFixed(0)} ms; ${spaced.length} draws then, smallest gap ${gaps.length ? Math.min(...gaps).toFixed(0) : '-'} ms; setting seen ${[...new Set(log.map((r) => r[2]))].join(', ')}`);
+    t.diagnostic(`spacing on for ${busyMs.toFixed(0)} ms; ${spaced.length} draws then, smallest gap ${finite.length ? Math.min(...finite).toFixed(0) : '-'} ms${spaced.includes(firstMotionDraw) ? ' (the motion\'s first draw, never put off, left out)' : ''}; setting seen ${[...new Set(log.map((r) => r[2]))].join(', ')}`);
     assert.ok(log.some((r) => r[2] === 250 && !r[3]), 'the spacing was never on while generating');
     assert.ok(spaced.length >= 2, `fewer than 2 draws while generating over ${busyMs.toFixed(0)} ms: the motion stopped playing`);
     // (a display frame is ~16.7 ms: a draw is due on the first one at or after 250 ms)
-    assert.ok(Math.min(...gaps) >= 250 - 1, `two draws ${Math.min(...gaps).toFixed(1)} ms apart while generating`);
+    assert.ok(finite.length >= 1, `no two spaced draws in a row while generating over ${busyMs.toFixed(0)} ms`);
+    assert.ok(Math.min(...finite) >= 250 - 1, `two draws ${Math.min(...finite).toFixed(1)} ms apart while generating`);
     const last = log.at(-1);
     assert.equal(last[2], 0, 'the spacing stayed on after all steps were generated');
     assert.equal(last[3], true);
