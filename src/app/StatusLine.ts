@@ -2,8 +2,11 @@
  * The page's one status area. Each message belongs to a topic (the body, the model, the timeline's
  * generation, the last action, a played file...) and lasts while what it describes is true: the
  * owner expires the topic when that state ends (an edit ends "Exported x.npz", a shown motion ends
- * "the body in its rest pose"). The area shows the newest live message; when it expires the one
- * before it shows again. A message has optional details (a list), a hint and a Retry button.
+ * "the body in its rest pose"). The area shows the newest live message (shownMessage); when it
+ * expires the one before it shows again. An error with a Retry button is a state that waits on the
+ * user (the model could not start, a step failed): it stays shown over newer messages of other
+ * topics until its own topic changes or expires. A stored step shown after the model failed to
+ * start used to hide that failure under "All 1 action generated". A message has optional details (a list), a hint and a Retry button.
  * Beside it, a sticky notice (what a link or autosave could not use) stays until dismissed.
  * Everything is set with textContent: messages quote links, files and worker errors.
  */
@@ -12,13 +15,21 @@ export type StatusKind = 'info' | 'warn' | 'error';
 /** What a message is about; the owner of that state expires it. */
 export type StatusTopic = 'page' | 'body' | 'file' | 'model' | 'timeline' | 'action';
 
-interface Message {
+export interface Message {
   kind: StatusKind;
   text: string;
   details: string[];
   hint?: string;
   retry?: () => void;
   seq: number;
+}
+
+/** Errors that wait on the user (they offer Retry) outrank the rest; then the newest (highest seq). */
+export function shownMessage(live: Iterable<Message>): Message | null {
+  const rank = (x: Message) => (x.kind === 'error' && x.retry ? 1 : 0);
+  let m: Message | null = null;
+  for (const x of live) if (!m || rank(x) > rank(m) || (rank(x) === rank(m) && x.seq > m.seq)) m = x;
+  return m;
 }
 
 export class StatusLine {
@@ -102,8 +113,7 @@ export class StatusLine {
   }
 
   private draw(): void {
-    let m: Message | null = null;
-    for (const x of this.live.values()) if (!m || x.seq > m.seq) m = x;
+    const m = shownMessage(this.live.values());
     this.kind = m?.kind ?? 'info';
     this.text = m?.text ?? '';
     this.details = m?.details ?? [];

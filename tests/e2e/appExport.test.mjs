@@ -165,32 +165,42 @@ describe('export and errors', { timeout: 600_000 }, () => {
     await page.close();
   });
 
-  it('a corrupt model file shows what failed; the timeline from the link is kept', async () => {
-    // A link made on a clean page first.
+  it('a corrupt model file shows what failed; the timeline from the link is kept, and so is a stored step', async (t) => {
+    // A link made on a clean page first; its step goes to the step store.
     const { page: p0 } = await openFresh(app);
     await p0.locator('.palette-chip').nth(1).focus();
     await p0.keyboard.press('Enter');
     await waitGenerated(p0, 1);
     const hash = new URL(await p0.evaluate(() => window.__multiact.shareUrl())).hash;
+    await p0.waitForTimeout(500); // (the store's put is not awaited)
     await p0.close();
 
-    // The route is in place before the page's first request (the worker fetches the models early).
-    const fresh = await app.newPage();
-    await fresh.route('**/models/macvae.onnx', async (route) => {
-      const res = await route.fetch();
-      const body = Buffer.from(await res.body());
-      body[body.length >> 1] ^= 0xff;
-      await route.fulfill({ response: res, body });
-    });
-    const { page } = await app.open(hash, { page: fresh, waitReady: false });
-    await hookReady(page, 'appReady');
-    await page.waitForFunction(() => window.__multiact.genStatus().kind === 'error', null, { timeout: 60_000 });
-    const st = await page.evaluate(() => window.__multiact.genStatus());
-    assert.match(st.text, /macvae\.onnx is corrupt: sha256/);
-    assert.equal(await page.evaluate(() => window.__multiact.timeline().segments.length), 1, 'the timeline survives');
-    assert.ok(await page.locator('.status-retry').isVisible(), 'a Retry button is offered');
-    await app.screenshot(page, 'app-corrupt-model');
-    await page.close();
+    // ?stored=0: the step needs the model. With the stored step: the model's failure must stay shown
+    // whether it comes before or after the stored step (and the idle message after it).
+    for (const [query, stored] of [['?stored=0', 0], ['', 1]]) {
+      // The route is in place before the page's first request (the worker fetches the models early).
+      const fresh = await app.newPage();
+      await fresh.route('**/models/macvae.onnx', async (route) => {
+        const res = await route.fetch();
+        const body = Buffer.from(await res.body());
+        body[body.length >> 1] ^= 0xff;
+        await route.fulfill({ response: res, body });
+      });
+      const { page } = await app.open(query + hash, { page: fresh, waitReady: false });
+      await hookReady(page, 'appReady');
+      await page.waitForFunction(() => window.__multiact.genStatus().kind === 'error', null, { timeout: 60_000 });
+      if (stored) await page.waitForFunction(() => window.__multiact.idle(), null, { timeout: 60_000 });
+      const st = await page.evaluate(() => window.__multiact.genStatus());
+      const shown = await page.evaluate(() => window.__multiact.app.loop?.storedSteps ?? 0);
+      t.diagnostic(`${query || 'stored'}: ${shown} stored step(s) shown; status ${st.kind}: ${st.text.slice(0, 90)}`);
+      assert.equal(shown, stored, stored ? 'the stored step was not shown' : '?stored=0 showed a stored step');
+      assert.equal(st.kind, 'error', 'the failure was hidden by a later message');
+      assert.match(st.text, /macvae\.onnx is corrupt: sha256/);
+      assert.equal(await page.evaluate(() => window.__multiact.timeline().segments.length), 1, 'the timeline survives');
+      assert.ok(await page.locator('.status-retry').isVisible(), 'a Retry button is offered');
+      if (!stored) await app.screenshot(page, 'app-corrupt-model');
+      await page.close();
+    }
   });
 
   it('a worker that dies mid-sequence is restarted; the step is retried and the sequence completes', async (t) => {
