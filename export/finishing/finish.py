@@ -25,7 +25,8 @@ FPS = 20.0
 # seams (inertialize.ts)
 SEAM_MIN_FRAMES, SEAM_MAX_FRAMES, SEAM_SETTLE_FRAMES = 6, 20, 3
 # a seam whose raw frames s .. s+K each move the joints (mean) at most this times the step s-2 -> s-1 is left alone
-SEAM_CONTINUOUS_RATIO = 1.2
+# (it slows down without a pop; inertialize.ts SEAM_CONTINUOUS_RATIO says why 0.5 and not 1.2)
+SEAM_CONTINUOUS_RATIO = 0.5
 # contacts (contacts.ts): sole height above the ground estimate (m) and horizontal speed (m/s)
 CONTACT_ON_HEIGHT, CONTACT_OFF_HEIGHT = 0.05, 0.07
 CONTACT_ON_SPEED, CONTACT_OFF_SPEED = 0.50, 0.80
@@ -83,15 +84,15 @@ def _quats(f: np.ndarray) -> np.ndarray:
     return matrix_to_quat_v(rot6d_to_matrix(f[:312].reshape(52, 6)))
 
 
-def _continuous(tail, first: np.ndarray, rest: np.ndarray) -> bool:
+def _continuous(tail, first: np.ndarray, rest: np.ndarray, ratio: float = SEAM_CONTINUOUS_RATIO) -> bool:
     """True when the seam is already continuous: each raw frame s .. s+K (`first`, (K+1, 315)) moves the
-    joints (mean over the 52) at most SEAM_CONTINUOUS_RATIO times the step s-2 -> s-1 of the shown
+    joints (mean over the 52) at most `ratio` (SEAM_CONTINUOUS_RATIO) times the step s-2 -> s-1 of the shown
     motion (tail (2, 315), seamed). False without two frames before (tail None)."""
     if tail is None:
         return False
     _, p = forward_kinematics(np.concatenate([tail, first]), rest)  # (K+3, 52, 3)
     move = np.linalg.norm(p[1:] - p[:-1], axis=-1).sum(-1) / 52  # (K+2,) mean joint move per frame step
-    return bool(np.all(move[1:] <= SEAM_CONTINUOUS_RATIO * move[0]))
+    return bool(np.all(move[1:] <= ratio * move[0]))
 
 
 def _seam_params(prev2, prev1, anchor, nxt, k: int, n: int):
@@ -220,7 +221,8 @@ def _step_target(b: list, ax: float, ay: float, tzs: float) -> tuple[float, floa
 
 
 def finish_motion(frames: np.ndarray, rest_joints: np.ndarray, sole_y: float, steps: Sequence, *, seams: bool = True,
-                  ground: bool = True, feet: bool = True, fps: float = FPS) -> tuple[np.ndarray, list[dict]]:
+                  ground: bool = True, feet: bool = True, fps: float = FPS,
+                  continuous_ratio: float = SEAM_CONTINUOUS_RATIO) -> tuple[np.ndarray, list[dict]]:
     """Finishes a generated motion (the twin of src/core/finish/finishMotion.ts).
 
     frames: (T, 315) raw world frames (DESIGN §1 layout; 20 fps).
@@ -230,6 +232,8 @@ def finish_motion(frames: np.ndarray, rest_joints: np.ndarray, sole_y: float, st
         with `trans_start` and `action_start` (evaluation.rollout.StepSpan); step k spans
         [start_k, start_k+1), the last one to T; the first starts at 0 (ACTOR's: transition 0).
     seams / ground / feet: the three stages (all on: the page's default).
+    continuous_ratio: SEAM_CONTINUOUS_RATIO, the page's; another value only to measure the rule
+        (python -m export seam-sweep).
     Returns (finished frames (T, 315) float32, one report per step: {"step", "seam_cm",
     "ground_lift_cm", "planted_frames", "foot_lock_cm", "locked_frames", "foot_steps"}).
     """
@@ -250,7 +254,8 @@ def finish_motion(frames: np.ndarray, rest_joints: np.ndarray, sole_y: float, st
         N = seam_frames(trans, n)
         has = st["has"]
         # 1. seams
-        if seams and has and not _continuous(st["tail"] if st["tail_n"] == 2 else None, W[:settle_frames(n) + 1], rest):
+        if seams and has and not _continuous(st["tail"] if st["tail_n"] == 2 else None, W[:settle_frames(n) + 1], rest,
+                                     continuous_ratio):
             K = settle_frames(n)
             chans, span = _seam_params(st["tail"][0] if st["tail_n"] == 2 else None, st["tail"][1], W[K],
                                        W[K + 1] if K + 1 < n else None, K, N)

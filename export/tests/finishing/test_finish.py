@@ -135,6 +135,22 @@ def test_continuous_seam_is_left_alone(body):
     assert reports[1]["seam_cm"] > 5 and out[20, 312] - out[19, 312] < 0.07
 
 
+def test_pop_then_freeze_seam_is_smoothed(body):
+    """2 cm per frame, a 2 cm pop at the seam, then still (MACVAE's pop and freeze): inertialized (the former
+    ratio 1.2 left it alone); frame 20 lands half-way between the two velocities and the body comes to rest."""
+    rest, sole_y = body
+    stand = pose(0)
+    h = standing_height(stand, rest, sole_y)
+    x = lambda t: 0.02 * t if t < 20 else 0.4  # noqa: E731
+    raw = motion(40, lambda t: stand, lambda t: [x(t), 0.0, h])
+    out, reports = finish_motion(raw, rest, sole_y, [(0, 0), (20, 10)], **SEAMS)
+    assert reports[1]["seam_cm"] > 0
+    step = np.diff(out[:, 312].astype(np.float64))
+    assert abs(step[19] - 0.01) < 1e-5
+    assert step[19:].min() >= -1e-5 and step[19:].max() <= 0.0201
+    assert abs(out[-1, 312] - 0.4) < 1e-5
+
+
 def test_body_under_the_floor_is_lifted_onto_it_smoothly(body):
     rest, sole_y = body
     stand = pose(0)

@@ -5,8 +5,8 @@
  *
  * Per step k (frames [start_k, start_k+1)), in order, each stage on the output of the one before:
  * 1. seams   (inertialize.ts): a seam whose raw frames s .. s+K each move the joints no more than
- *            SEAM_CONTINUOUS_RATIO times the frame step before it is left alone (already continuous,
- *            e.g. an interpolated transition); otherwise step k starts where the shown step k-1 was heading; the offset
+ *            SEAM_CONTINUOUS_RATIO (0.5) times the frame step before it is left alone (it slows down
+ *            without a pop, e.g. an interpolated transition); otherwise step k starts where the shown step k-1 was heading; the offset
  *            decays to zero within N = seamFrames(transition length) frames; the first
  *            SEAM_SETTLE_FRAMES generated frames are replaced by the settled one moved back.
  *            Rotations and the root.

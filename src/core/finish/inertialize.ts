@@ -45,11 +45,14 @@ export const SEAM_SETTLE_FRAMES = 3;
 
 /**
  * A seam is left alone (no settle, no offset) when each of its raw frames s .. s+K (K settle frames)
- * moves the joints (mean over the 52) at most this many times the frame step s-2 -> s-1: it is as
- * continuous as the motion before it (measured: ACTOR + interpolation's seams, where inertializing
- * them tripled the seam jump and left the velocity change as it was).
+ * moves the joints (mean over the 52) at most this many times the frame step s-2 -> s-1: the new
+ * motion slows down from the old one without a pop (ACTOR + interpolation's halting transitions, where
+ * inertializing tripled the seam jump). At 1.2 the rule also let through MACVAE seams that pop about as
+ * far as the motion before them moves and then freeze: on the 216 test boundaries (diagnostic in
+ * docs/finishing.md) 0.5 took the finished seam jump from 1.18 to 0.41 cm on issue #15's candidate 7
+ * and from 0.58 to 0.48 cm on the shipped MACVAE, and ACTOR + interpolation's stayed at 0.36 cm.
  */
-export const SEAM_CONTINUOUS_RATIO = 1.2;
+export const SEAM_CONTINUOUS_RATIO = 0.5;
 
 /** Settle frames K of a step of `stepLen` frames (the anchor s + K and the frame after it must exist). */
 export function settleFrames(stepLen: number): number {

@@ -227,6 +227,26 @@ describe('finishMotion on constructed motions', () => {
     expect(px(20) - px(19)).toBeLessThan(0.07);
   });
 
+  it('a seam that pops about as far as the motion before it moves, then freezes, is smoothed', () => {
+    const T = 40;
+    // 2 cm per frame until the seam, a 2 cm pop at it, then still (MACVAE's pop and freeze): each raw
+    // frame s .. s+K moves at most 1x the step before, which the rule's former 1.2 left alone.
+    const x = (t: number) => (t < 20 ? 0.02 * t : 0.02 * 20);
+    const raw = motion(T, () => stand, (t) => [x(t), 0, h]);
+    const steps: FinishStep[] = [{ start: 0, transLen: 0 }, { start: 20, transLen: 10 }];
+    const { frames, reports } = finishMotion(raw, FINISH_BODY, steps, SEAMS);
+    expect(reports[1].seamCm).toBeGreaterThan(0);
+    const px = (t: number) => frames[t * FRAME_DIM + TRANS_OFFSET];
+    // frame 20 is where the motion was heading: half-way between the old 2 cm/frame and the new 0
+    expect(px(20) - px(19)).toBeCloseTo(0.01, 6);
+    // and it comes to rest without a step back or a second pop
+    for (let t = 20; t < T - 1; t++) {
+      expect(px(t + 1) - px(t)).toBeGreaterThanOrEqual(-1e-6);
+      expect(px(t + 1) - px(t)).toBeLessThanOrEqual(0.0201);
+    }
+    expect(px(T - 1)).toBeCloseTo(0.4, 6);
+  });
+
   it('a body 5 cm under the floor is lifted onto it, smoothly across steps', () => {
     const T = 60;
     // step 0 5 cm under, step 1 7 cm under (drift of the recurrence)
