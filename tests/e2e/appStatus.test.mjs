@@ -19,9 +19,10 @@ describe('status area', { timeout: 600_000 }, () => {
     const gen = () => page.evaluate(() => window.__multiact.genStatus());
     assert.match((await gen()).notice, /\?backend="foo" is not "wasm" or "webgpu"/);
     assert.match((await page.evaluate(() => window.__multiact.status())).text, /rest pose/);
-    // bow then kick: a pair the bundled model never saw in training (its manifest's pairs_seen)
+    // stand then kick: a pair the bundled model never saw in training, real or synthesized (its
+    // manifest's pairs_seen; bow -> kick is synthesized since 2026-12-25)
     const labels = await page.$$eval('.palette-chip', (els) => els.map((e) => e.dataset.label));
-    await page.locator('.palette-chip').nth(0).click();
+    await page.locator('.palette-chip').nth(labels.indexOf('stand')).click();
     await page.locator('.palette-chip').nth(labels.indexOf('kick')).click();
     await waitGenerated(page, 2, 300_000);
     assert.equal((await page.evaluate(() => window.__multiact.status())).text, '', 'the rest-pose message outlived the motion');

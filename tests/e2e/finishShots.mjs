@@ -128,14 +128,40 @@ try {
   write('finish-seam.png', await compose(seamRows, 420, 520, `Seam ${k}/${k + 1} (${info.labels[k - 1]} -> ${info.labels[k]}): finishing moved frame ${s} by up to ${info.reports[k].seamCm.toFixed(1)} cm`));
 
   // 2. a planted foot: a 9-frame window where the finished ankle stays and the generated one slides most
-  let best = null;
-  for (let t = info.spans[1].start; t + 8 < T; t++) {
-    for (const a of [7, 8]) {
-      const f0 = zup(P.fin, t, a), f1 = zup(P.fin, t + 8, a), r0 = zup(P.raw, t, a), r1 = zup(P.raw, t + 8, a);
-      const still = Math.hypot(f1[0] - f0[0], f1[1] - f0[1]);
-      const slide = Math.hypot(r1[0] - r0[0], r1[1] - r0[1]);
-      if (still < 0.004 && f0[2] < 0.09 && (!best || slide > best.slide)) best = { t, a, slide };
+  // (a finished ankle within 3 cm of its lowest height in the step, the evaluation's contact rule, that
+  // moves under 4 mm; failing that, under 1 cm: the figure's title says how far)
+  const lowest = new Float64Array(2 * T);
+  for (const sp of info.spans) {
+    for (const [k, a] of [[0, 7], [1, 8]]) {
+      let lo = Infinity;
+      for (let t = sp.start; t < sp.end; t++) lo = Math.min(lo, zup(P.fin, t, a)[2]);
+      for (let t = sp.start; t < sp.end; t++) lowest[2 * t + k] = lo;
     }
+  }
+  const planted = (t, a) => zup(P.fin, t, a)[2] < lowest[2 * t + (a - 7)] + 0.03;
+  let best = null;
+  for (const tol of [0.004, 0.01]) {
+    for (let t = info.spans[1].start; t + 8 < T; t++) {
+      for (const a of [7, 8]) {
+        const f0 = zup(P.fin, t, a), f1 = zup(P.fin, t + 8, a), r0 = zup(P.raw, t, a), r1 = zup(P.raw, t + 8, a);
+        const still = Math.hypot(f1[0] - f0[0], f1[1] - f0[1]);
+        const slide = Math.hypot(r1[0] - r0[0], r1[1] - r0[1]);
+        if (still < tol && planted(t, a) && (!best || slide > best.slide)) best = { t, a, slide, still };
+      }
+    }
+    if (best) break;
+  }
+  if (!best) {
+    let least = Infinity, low = 0;
+    for (let t = info.spans[1].start; t + 8 < T; t++) {
+      for (const a of [7, 8]) {
+        const f0 = zup(P.fin, t, a), f1 = zup(P.fin, t + 8, a);
+        if (planted(t, a)) { low++; least = Math.min(least, Math.hypot(f1[0] - f0[0], f1[1] - f0[1])); }
+      }
+    }
+    const med = (j) => { const z = []; for (let t = 0; t < T; t++) z.push(zup(P.fin, t, j)[2]); z.sort((x, y) => x - y); return (100 * z[z.length >> 1]).toFixed(1); };
+    console.log(`finishShots: median finished height (cm) of the ankles ${med(7)} / ${med(8)}, the balls of the feet ${med(10)} / ${med(11)}`);
+    console.log(`finishShots: no planted foot found (finished ankle still within 1 cm over 0.4 s; ${low} low ankle windows, the stillest moved ${(100 * least).toFixed(1)} cm); finish-foot.png not written`);
   }
   if (best) {
     const ankle = three(zup(P.fin, best.t, best.a));
@@ -150,7 +176,7 @@ try {
       footRows.push([{ label: `${tag}: frames ${best.t}, ${best.t + 4}, ${best.t + 8} overlaid`, imgs }]);
     }
     const step = info.spans.findIndex((x) => x.start <= best.t && best.t < x.end);
-    write('finish-foot.png', await compose(footRows, 640, 320, `Planted ${best.a === 7 ? 'left' : 'right'} foot in step ${step + 1} (${info.labels[step]}): generated ankle slides ${(100 * best.slide).toFixed(1)} cm in 0.4 s, finished stays`));
+    write('finish-foot.png', await compose(footRows, 640, 320, `Planted ${best.a === 7 ? 'left' : 'right'} foot in step ${step + 1} (${info.labels[step]}): generated ankle slides ${(100 * best.slide).toFixed(1)} cm in 0.4 s, finished ${(1000 * best.still).toFixed(0)} mm`));
   }
 
   // 3. a foot step: the step whose feet finishing made step most (a pin out of the leg's reach), six

@@ -6,18 +6,23 @@
  *   the last frame of the step; the row's label gives the seam jump (mean joint, cm), the pelvis travel
  *   over the step's action (m) and the highest ankle lift above its lowest level in the step (cm).
  * Writes timeline-filmstrip.png and timeline-filmstrip.json (the same figures) into the out folder.
- * Run: node tests/e2e/timelineFilmstrip.mjs [outDir] [label,label,...]   (default reports/screens and the
- *   timeline above; another list, e.g. walk,wave-right-hand,bow,kick,run, puts ACTOR's first step on a walk)
+ * Run: node tests/e2e/timelineFilmstrip.mjs [outDir] [label,label,...] [--finished]   (default
+ *   reports/screens and the timeline above; another list, e.g. walk,wave-right-hand,bow,kick,run, puts
+ *   ACTOR's first step on a walk; --finished shows and measures the page's default, finishing on, and
+ *   writes timeline-filmstrip-finished.{png,json})
  */
 import fs from 'node:fs';
 import path from 'node:path';
 import { frames, loadFinishCpu, ROOT, startApp } from './harness.mjs';
 import { openFresh, replaceWithLabels, waitGenerated } from './appHelpers.mjs';
 
-const OUT = path.resolve(process.argv[2] ?? path.join(ROOT, 'reports/screens'));
+const finished = process.argv.includes('--finished');
+const args = process.argv.slice(2).filter((a) => a !== '--finished');
+const OUT = path.resolve(args[0] ?? path.join(ROOT, 'reports/screens'));
+const NAME = finished ? 'timeline-filmstrip-finished' : 'timeline-filmstrip';
 fs.mkdirSync(OUT, { recursive: true });
 const manifest = JSON.parse(fs.readFileSync(path.join(ROOT, 'public/models/manifest.json'), 'utf8'));
-const want = process.argv[3] ? process.argv[3].split(',') : ['stand', 'wave-right-hand', 'walk', 'bow', 'run', 'kick', 'stand'];
+const want = args[1] ? args[1].split(',') : ['stand', 'wave-right-hand', 'walk', 'bow', 'run', 'kick', 'stand'];
 const missing = want.filter((l) => !manifest.labels.includes(l));
 if (missing.length) throw new Error(`timelineFilmstrip: the bundle lacks labels ${missing.join(', ')}`);
 
@@ -32,13 +37,13 @@ try {
   // full quality, as a GPU draws it (with software WebGL the viewer waits to be asked)
   await page.evaluate(() => window.__multiact.viewer.enhance());
   await page.waitForFunction(() => window.__multiact.viewer.isEnhanced, null, { timeout: 90_000 });
-  await page.evaluate(() => window.__multiact.setFinish({ seams: true, ground: true, feet: true, asGenerated: true }));
+  await page.evaluate((raw) => window.__multiact.setFinish({ seams: true, ground: true, feet: true, asGenerated: raw }), !finished);
   const spans = await page.evaluate(() => {
     let start = 0;
     return window.__multiact.app.loop.results().map((x) => { const s = { start, action: start + x.transLen, end: start + x.transLen + x.currLen }; start = s.end; return s; });
   });
-  const raw = new Float32Array(await page.evaluate(() => window.__multiact.rawFrames()));
-  const P = mod.jointPositions(bodyBytes, raw); // (T, 52, 3) flat, Z up
+  const shown = new Float32Array(await page.evaluate((f) => (f ? window.__multiact.frames() : window.__multiact.rawFrames()), finished));
+  const P = mod.jointPositions(bodyBytes, shown); // (T, 52, 3) flat, Z up
   const J = (t, j) => [P[t * 156 + 3 * j], P[t * 156 + 3 * j + 1], P[t * 156 + 3 * j + 2]];
   const three = ([x, y, z]) => [x, z, -y];
   const jump = (s) => { let d = 0; for (let j = 0; j < 22; j++) { const a = J(s - 1, j), b = J(s, j); d += Math.hypot(b[0] - a[0], b[1] - a[1], b[2] - a[2]); } return 100 * d / 22; };
@@ -99,9 +104,9 @@ try {
       }
     }
     return c.toDataURL('image/png').split(',')[1];
-  }, [rows, `${want.join(' -> ')}, as generated (no finishing), side view`]);
-  fs.writeFileSync(path.join(OUT, 'timeline-filmstrip.png'), Buffer.from(png, 'base64'));
-  fs.writeFileSync(path.join(OUT, 'timeline-filmstrip.json'), JSON.stringify({ labels: want, bundle: manifest.id, figures }, null, 1) + '\n');
+  }, [rows, `${want.join(' -> ')}, ${finished ? 'finished (the page default: seams, ground, feet)' : 'as generated (no finishing)'}, side view`]);
+  fs.writeFileSync(path.join(OUT, `${NAME}.png`), Buffer.from(png, 'base64'));
+  fs.writeFileSync(path.join(OUT, `${NAME}.json`), JSON.stringify({ labels: want, bundle: manifest.id, finished, figures }, null, 1) + '\n');
   console.log(JSON.stringify(figures));
   await page.evaluate(() => window.__multiact.setFinish({ seams: true, ground: true, feet: true, asGenerated: false }));
   if (errors.length) throw new Error(`timelineFilmstrip: page errors: ${errors.join('; ')}`);
