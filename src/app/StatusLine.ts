@@ -5,8 +5,9 @@
  * "the body in its rest pose"). The area shows the newest live message (shownMessage); when it
  * expires the one before it shows again. An error with a Retry button is a state that waits on the
  * user (the model could not start, a step failed): it stays shown over newer messages of other
- * topics until its own topic changes or expires. A stored step shown after the model failed to
- * start used to hide that failure under "All 1 action generated". A message has optional details (a list), a hint and a Retry button.
+ * topics until its own topic changes or expires (a stored step shown after the model failed to
+ * start used to hide that failure under "All 1 action generated"). A message has optional details
+ * (a list), a hint and a Retry button.
  * Beside it, a sticky notice (what a link or autosave could not use) stays until dismissed.
  * Everything is set with textContent: messages quote links, files and worker errors.
  */
