@@ -84,7 +84,7 @@ def _quats(f: np.ndarray) -> np.ndarray:
     return matrix_to_quat_v(rot6d_to_matrix(f[:312].reshape(52, 6)))
 
 
-def _continuous(tail, first: np.ndarray, rest: np.ndarray, ratio: float = SEAM_CONTINUOUS_RATIO) -> bool:
+def _continuous(tail, first: np.ndarray, rest: np.ndarray, ratio: float) -> bool:
     """True when the seam is already continuous: each raw frame s .. s+K (`first`, (K+1, 315)) moves the
     joints (mean over the 52) at most `ratio` (SEAM_CONTINUOUS_RATIO) times the step s-2 -> s-1 of the shown
     motion (tail (2, 315), seamed). False without two frames before (tail None)."""

@@ -13,7 +13,6 @@ export interface StorageLike {
   setItem(k: string, v: string): void;
 }
 
-
 export class Autosave {
   private timer: ReturnType<typeof setTimeout> | null = null;
   lastError: string | null = null;

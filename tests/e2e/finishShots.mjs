@@ -139,26 +139,22 @@ try {
     }
   }
   const planted = (t, a) => zup(P.fin, t, a)[2] < lowest[2 * t + (a - 7)] + 0.03;
-  let best = null;
-  for (const tol of [0.004, 0.01]) {
-    for (let t = info.spans[1].start; t + 8 < T; t++) {
-      for (const a of [7, 8]) {
-        const f0 = zup(P.fin, t, a), f1 = zup(P.fin, t + 8, a), r0 = zup(P.raw, t, a), r1 = zup(P.raw, t + 8, a);
-        const still = Math.hypot(f1[0] - f0[0], f1[1] - f0[1]);
-        const slide = Math.hypot(r1[0] - r0[0], r1[1] - r0[1]);
-        if (still < tol && planted(t, a) && (!best || slide > best.slide)) best = { t, a, slide, still };
-      }
+  // one pass over the 9-frame windows: the best under 4 mm, the best under 1 cm, and the stillest
+  let tight = null, loose = null, least = Infinity, low = 0;
+  for (let t = info.spans[1].start; t + 8 < T; t++) {
+    for (const a of [7, 8]) {
+      if (!planted(t, a)) continue;
+      const f0 = zup(P.fin, t, a), f1 = zup(P.fin, t + 8, a), r0 = zup(P.raw, t, a), r1 = zup(P.raw, t + 8, a);
+      const still = Math.hypot(f1[0] - f0[0], f1[1] - f0[1]);
+      const slide = Math.hypot(r1[0] - r0[0], r1[1] - r0[1]);
+      low++;
+      least = Math.min(least, still);
+      if (still < 0.004 && (!tight || slide > tight.slide)) tight = { t, a, slide, still };
+      if (still < 0.01 && (!loose || slide > loose.slide)) loose = { t, a, slide, still };
     }
-    if (best) break;
   }
+  const best = tight ?? loose;
   if (!best) {
-    let least = Infinity, low = 0;
-    for (let t = info.spans[1].start; t + 8 < T; t++) {
-      for (const a of [7, 8]) {
-        const f0 = zup(P.fin, t, a), f1 = zup(P.fin, t + 8, a);
-        if (planted(t, a)) { low++; least = Math.min(least, Math.hypot(f1[0] - f0[0], f1[1] - f0[1])); }
-      }
-    }
     const med = (j) => { const z = []; for (let t = 0; t < T; t++) z.push(zup(P.fin, t, j)[2]); z.sort((x, y) => x - y); return (100 * z[z.length >> 1]).toFixed(1); };
     console.log(`finishShots: median finished height (cm) of the ankles ${med(7)} / ${med(8)}, the balls of the feet ${med(10)} / ${med(11)}`);
     console.log(`finishShots: no planted foot found (finished ankle still within 1 cm over 0.4 s; ${low} low ankle windows, the stillest moved ${(100 * least).toFixed(1)} cm); finish-foot.png not written`);
