@@ -7,6 +7,8 @@
   (test split; val, then train where the test split has none: the reference split is reported):
   foot skate ratio (foot_metrics.skate_of, gen / real) and ankle lift ratio (per motion, for each ankle
   its highest minus its lowest height, the larger of the two ankles; mean over motions; gen / real).
+  Both also for the same motions after the page's finishing (export/finishing, all stages; the
+  page's default view), columns "finished".
 - 20-chip mixed timeline: `sequences` MultiAct rollouts (rollout.multiact, bundle ONNX models, default
   lengths) of 20 labels drawn uniformly, each different from the one before; for every locomotion chip
   after the first, the pelvis's horizontal travel over its action frames against the real speed of
@@ -63,8 +65,18 @@ def real_reference(data, label_ids: list[int]) -> dict[int, dict]:
     return out
 
 
+def page_finish():
+    """frames (T, 315) of one ACTOR step -> the page's finished frames (export/finishing, the bundled body)."""
+    from ..body.asset import load_body
+    from ..finishing import finish_body, finish_motion
+    from ..paths import BODY
+    rest, sole_y = finish_body(load_body(BODY))
+    return lambda frames: finish_motion(frames, rest, sole_y, [(0, 0)])[0]
+
+
 def evaluate(actor, macvae, labels: list[str], lengths: tuple[np.ndarray, np.ndarray], data, samples: int = 16,
-             sequences: int = 8, seed: int = 0) -> dict:
+             sequences: int = 8, seed: int = 0, finish=None) -> dict:
+    """finish: frames (T, 315) -> finished frames (page_finish()); None leaves the finished columns out."""
     gen = torch.Generator().manual_seed(seed)
     rng = np.random.default_rng(seed)
     loco = [k for k, x in enumerate(labels) if x in LOCOMOTION]
@@ -84,6 +96,14 @@ def evaluate(actor, macvae, labels: list[str], lengths: tuple[np.ndarray, np.nda
                             "skate_ratio": sk_g / sk_r if sk_r > 0 else float("nan"),
                             "ankle_lift_gen_m": lift_g, "ankle_lift_real_m": lift_r,
                             "ankle_lift_ratio": lift_g / lift_r if lift_r > 0 else float("nan")}
+        if finish is not None:
+            jf, lf = data.joints([finish(m) for m in motions])
+            gf = _unpad(jf, lf)
+            sk_f = foot_metrics.skate_of(gf, FPS)
+            lift_f = float(np.mean([ankle_lift(x) for x in gf]))
+            first[labels[k]].update({"skate_finished": sk_f, "skate_ratio_finished": sk_f / sk_r if sk_r > 0 else float("nan"),
+                                     "ankle_lift_finished_m": lift_f,
+                                     "ankle_lift_ratio_finished": lift_f / lift_r if lift_r > 0 else float("nan")})
     seqs = np.zeros((sequences, CHIPS), np.int64)
     for i in range(sequences):
         seqs[i, 0] = rng.integers(len(labels))
@@ -117,11 +137,13 @@ def to_markdown(r: dict, bundle: str) -> str:
     md = ["# Locomotion: does a walk step and travel? (python -m export locomotion)", "",
           f"Bundle: {bundle}. Module docstring of export/evaluation/locomotion.py for the definitions.", "",
           f"## ACTOR first step ({r['samples']} samples per label)", "",
-          "| label | reference | skate gen (m/s) | skate real | skate ratio | ankle lift gen (cm) | real | ratio |",
-          "|---|---|---|---|---|---|---|---|"]
+          "| label | reference | skate gen (m/s) | skate real | skate ratio | ankle lift gen (cm) | real | ratio | "
+          "skate ratio, finished | ankle lift ratio, finished |",
+          "|---|---|---|---|---|---|---|---|---|---|"]
     for lab, x in r["actor_first_step"].items():
+        fin = (f"{x['skate_ratio_finished']:.2f} | {x['ankle_lift_ratio_finished']:.2f}" if "skate_ratio_finished" in x else "- | -")
         md.append(f"| {lab} | {x['reference_split']} | {x['skate_gen']:.3f} | {x['skate_real']:.3f} | {x['skate_ratio']:.2f} | "
-                  f"{100 * x['ankle_lift_gen_m']:.1f} | {100 * x['ankle_lift_real_m']:.1f} | {x['ankle_lift_ratio']:.2f} |")
+                  f"{100 * x['ankle_lift_gen_m']:.1f} | {100 * x['ankle_lift_real_m']:.1f} | {x['ankle_lift_ratio']:.2f} | {fin} |")
     t = r["timeline"]
     md += ["", f"## 20-chip mixed timeline ({r['sequences']} sequences, {t['chips']} locomotion chips after the first)", "",
            f"Pelvis travel over the locomotion chips vs real speed x duration: **{t['travel_ratio']:.3f}**.", "",
@@ -139,6 +161,7 @@ def main(argv=None) -> int:
     ap.add_argument("--samples", type=int, default=16)
     ap.add_argument("--sequences", type=int, default=8)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--no-finished", action="store_true", help="leave out the finished columns")
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
     from .variants import OnnxModel, bundle_models
@@ -148,7 +171,8 @@ def main(argv=None) -> int:
     labels = manifest["labels"]
     lengths = (np.array([dl[x]["transition"] for x in labels], np.int64), np.array([dl[x]["action"] for x in labels], np.int64))
     data = load_eval_data(args.corpus)
-    r = evaluate(models["actor"], models["macvae"], labels, lengths, data, args.samples, args.sequences)
+    r = evaluate(models["actor"], models["macvae"], labels, lengths, data, args.samples, args.sequences,
+                 finish=None if args.no_finished else page_finish())
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "locomotion.json").write_text(json.dumps(r, indent=1, sort_keys=True) + "\n")
