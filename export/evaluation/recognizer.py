@@ -1,5 +1,6 @@
-"""Action recognizer for evaluation (DESIGN §7): a GRU over root-relative joint positions whose
-penultimate layer gives the FID features, trained on the real action segments of the corpus.
+"""Action recognizer for evaluation (DESIGN §7): a GRU over root-relative joint positions (and, with
+`velocity`, their velocities) whose penultimate layer gives the FID features, trained on the real
+action segments of the corpus.
 
 As the official evaluator: GRU (official 4 layers, hidden 256) -> last valid step -> linear to 30 ->
 tanh (= FID features) -> linear to the classes. Positions are taken relative to the first frame's pelvis;
@@ -42,6 +43,9 @@ class RecognizerConfig:
     fps: int = 20
     trained_on: str = ""
     extra: dict = field(default_factory=dict)
+    # Also feed the joints' velocities (m/s; 0 at frame 0). Position-only GRUs (the official input, and
+    # recognizer 4) put every real wave under raise-up, train segments included (issue #15 note).
+    velocity: bool = False
 
     def __post_init__(self) -> None:
         if len(self.labels) < 2:
@@ -71,7 +75,8 @@ class ActionRecognizer(nn.Module):
     def __init__(self, config: RecognizerConfig):
         super().__init__()
         self.config = config
-        self.gru = nn.GRU(config.num_joints * 3, config.hidden, config.layers, batch_first=True)
+        per_frame = config.num_joints * 3 * (2 if config.velocity else 1)
+        self.gru = nn.GRU(per_frame, config.hidden, config.layers, batch_first=True)
         self.feature = nn.Linear(config.hidden, config.feature_dim)
         self.classify = nn.Linear(config.feature_dim, len(config.labels))
 
@@ -92,6 +97,10 @@ class ActionRecognizer(nn.Module):
         x = normalize_joints(joints[:, :, : self.config.num_joints].float())
         b, t = x.shape[:2]
         x = x.reshape(b, t, -1)  # (B, T, J*3)
+        if self.config.velocity:
+            v = torch.zeros_like(x)
+            v[:, 1:] = (x[:, 1:] - x[:, :-1]) * self.config.fps  # (B, T, J*3) m/s
+            x = torch.cat((x, v), dim=-1)  # (B, T, 2*J*3)
         out, _ = self.gru(x)  # (B, T, H); causal, so padding after the last valid frame is ignored
         last = out[torch.arange(b), lengths - 1]  # (B, H)
         feat = torch.tanh(self.feature(last))

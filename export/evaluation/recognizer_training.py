@@ -1,7 +1,8 @@
 """Train the evaluation action recognizer (recognizer.py) on the real action segments of the corpus.
 
-    python -m export recognizer [--corpus DIR] [--out runs/recognizer] [--layers 4 --hidden 256]
+    python -m export recognizer [--corpus DIR] [--out runs/recognizer] [--layers 4 --hidden 256] [--no-velocity]
 
+Input: root-relative joint positions and (by default) their velocities (recognizer.RecognizerConfig.velocity).
 AdamW + cross-entropy on random crops of each segment (length log-uniform in [min_crop, max_len], so the
 5-10-frame transition clips the evaluation scores are as familiar as whole actions; issue #14); the
 weights of the best validation accuracy (mean of whole-segment and SHORT_CROP-frame accuracy) are kept. Writes runs/recognizer/
@@ -128,6 +129,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--no-mirrored", action="store_true", help="train on real clips only")
     ap.add_argument("--min-crop", type=int, default=RecognizerConfig.min_crop,
                     help="shortest training crop in frames (the evaluation scores clips of 5+ frames)")
+    ap.add_argument("--velocity", action=argparse.BooleanOptionalAction, default=True,
+                    help="also feed joint velocities (RecognizerConfig.velocity; --no-velocity: positions only, "
+                         "as the official evaluator and recognizers before 2026-12-25)")
     ap.add_argument("--threads", type=int, default=1)
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
@@ -148,7 +152,8 @@ def main(argv: list[str] | None = None) -> None:
     log(f"recognizer: segments train {len(train.lengths)} val {len(val.lengths)} test {len(test.lengths)}; "
         f"labels {data.labels}; prepared in {time.time() - t0:.1f}s")
     cfg = RecognizerConfig(labels=list(data.labels), layers=args.layers, hidden=args.hidden, epochs=args.epochs,
-                           max_minutes=args.max_minutes, min_crop=args.min_crop, trained_on=str(data.source))
+                           max_minutes=args.max_minutes, min_crop=args.min_crop, trained_on=str(data.source),
+                           velocity=args.velocity)
     t1 = time.time()
     model, history = train_recognizer(cfg, train, val, log)
     minutes = (time.time() - t1) / 60

@@ -62,8 +62,9 @@ def test_normalize_removes_start_position_and_heading():
     assert torch.all(across[:, 0] > 0) and torch.allclose(across[:, 1], torch.zeros(len(x)), atol=1e-5)
 
 
-def test_padding_after_length_is_ignored_and_bad_input_raises():
-    cfg = RecognizerConfig(labels=["a", "b", "c"], hidden=16, layers=2)
+@pytest.mark.parametrize("velocity", [False, True])
+def test_padding_after_length_is_ignored_and_bad_input_raises(velocity):
+    cfg = RecognizerConfig(labels=["a", "b", "c"], hidden=16, layers=2, velocity=velocity)
     model = ActionRecognizer(cfg).eval()
     x = torch.from_numpy(_synthetic(1, np.random.default_rng(1)).joints[:2])
     ln = torch.tensor([30, 30])
@@ -108,3 +109,23 @@ def test_config_and_loader_errors(tmp_path):
     torch.save({"x": 1}, tmp_path / "bad.pt")
     with pytest.raises(ValueError, match="not a recognizer checkpoint"):
         load_recognizer(tmp_path / "bad.pt")
+
+
+def test_velocity_input_and_checkpoints_without_it(tmp_path):
+    """velocity doubles the GRU input (positions, then m/s); a checkpoint saved before the flag existed
+    (no "velocity" in its config) loads as position-only, with the same outputs."""
+    assert ActionRecognizer(RecognizerConfig(labels=["a", "b"], velocity=True)).gru.input_size == 2 * J * 3
+    cfg = RecognizerConfig(labels=["a", "b"], hidden=8, layers=1)
+    model = ActionRecognizer(cfg)
+    save_recognizer(tmp_path / "r.pt", model, [])
+    data = torch.load(tmp_path / "r.pt", weights_only=False)
+    del data["config"]["velocity"]
+    torch.save(data, tmp_path / "old.pt")
+    old, ocfg = load_recognizer(tmp_path / "old.pt")
+    assert ocfg.velocity is False and old.gru.input_size == J * 3
+    x = _synthetic(1, np.random.default_rng(3)).joints[:2]
+    np.testing.assert_allclose(old.predict(x, [30, 30])[0], model.predict(x, [30, 30])[0], atol=1e-6)
+    # a still body has zero velocity input: shifting it in the world changes nothing
+    fast = ActionRecognizer(RecognizerConfig(labels=["a", "b"], hidden=8, layers=1, velocity=True)).eval()
+    still = np.broadcast_to(x[:1, :1], (1, 20, J, 3)).copy()
+    np.testing.assert_allclose(fast.predict(still, [20])[0], fast.predict(still + np.float32(2.0), [20])[0], atol=1e-5)
