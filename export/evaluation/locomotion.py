@@ -65,18 +65,19 @@ def real_reference(data, label_ids: list[int]) -> dict[int, dict]:
     return out
 
 
-def page_finish():
-    """frames (T, 315) of one ACTOR step -> the page's finished frames (export/finishing, the bundled body)."""
-    from ..body.asset import load_body
-    from ..finishing import finish_body, finish_motion
-    from ..paths import BODY
-    rest, sole_y = finish_body(load_body(BODY))
-    return lambda frames: finish_motion(frames, rest, sole_y, [(0, 0)])[0]
+def _feet(joints: list[np.ndarray]) -> tuple[float, float]:
+    """(T_i, J, 3) joints -> (foot skate m/s, mean ankle lift m)."""
+    return foot_metrics.skate_of(joints, FPS), float(np.mean([ankle_lift(x) for x in joints]))
+
+
+def _ratio(a: float, b: float) -> float:
+    return a / b if b > 0 else float("nan")
 
 
 def evaluate(actor, macvae, labels: list[str], lengths: tuple[np.ndarray, np.ndarray], data, samples: int = 16,
              sequences: int = 8, seed: int = 0, finish=None) -> dict:
-    """finish: frames (T, 315) -> finished frames (page_finish()); None leaves the finished columns out."""
+    """finish: the evaluation's finishing post-process (methods.find_finishing(), the page's clean-up), applied
+    to each ACTOR motion as one step; None leaves the finished columns out."""
     gen = torch.Generator().manual_seed(seed)
     rng = np.random.default_rng(seed)
     loco = [k for k, x in enumerate(labels) if x in LOCOMOTION]
@@ -87,23 +88,18 @@ def evaluate(actor, macvae, labels: list[str], lengths: tuple[np.ndarray, np.nda
             continue
         n = int(lengths[1][k])
         motions = actor_step(actor, np.full(samples, k), np.full(samples, n), np.zeros(samples, np.int64), gen)
-        j, ln = data.joints(motions)
-        g = _unpad(j, ln)
-        r = ref[k]["joints"]
-        sk_g, sk_r = foot_metrics.skate_of(g, FPS), foot_metrics.skate_of(r, FPS)
-        lift_g, lift_r = float(np.mean([ankle_lift(x) for x in g])), float(np.mean([ankle_lift(x) for x in r]))
+        sk_g, lift_g = _feet(_unpad(*data.joints(motions)))
+        sk_r, lift_r = _feet(ref[k]["joints"])
         first[labels[k]] = {"reference_split": ref[k]["split"], "skate_gen": sk_g, "skate_real": sk_r,
-                            "skate_ratio": sk_g / sk_r if sk_r > 0 else float("nan"),
+                            "skate_ratio": _ratio(sk_g, sk_r),
                             "ankle_lift_gen_m": lift_g, "ankle_lift_real_m": lift_r,
-                            "ankle_lift_ratio": lift_g / lift_r if lift_r > 0 else float("nan")}
+                            "ankle_lift_ratio": _ratio(lift_g, lift_r)}
         if finish is not None:
-            jf, lf = data.joints([finish(m) for m in motions])
-            gf = _unpad(jf, lf)
-            sk_f = foot_metrics.skate_of(gf, FPS)
-            lift_f = float(np.mean([ankle_lift(x) for x in gf]))
-            first[labels[k]].update({"skate_finished": sk_f, "skate_ratio_finished": sk_f / sk_r if sk_r > 0 else float("nan"),
-                                     "ankle_lift_finished_m": lift_f,
-                                     "ankle_lift_ratio_finished": lift_f / lift_r if lift_r > 0 else float("nan")})
+            rest, parents = np.asarray(data.rest_joints), list(data.parents)
+            finished = [finish(m, [0], [0], rest, parents, {}) for m in motions]
+            sk_f, lift_f = _feet(_unpad(*data.joints(finished)))
+            first[labels[k]].update({"skate_finished": sk_f, "skate_ratio_finished": _ratio(sk_f, sk_r),
+                                     "ankle_lift_finished_m": lift_f, "ankle_lift_ratio_finished": _ratio(lift_f, lift_r)})
     seqs = np.zeros((sequences, CHIPS), np.int64)
     for i in range(sequences):
         seqs[i, 0] = rng.integers(len(labels))
@@ -164,6 +160,7 @@ def main(argv=None) -> int:
     ap.add_argument("--no-finished", action="store_true", help="leave out the finished columns")
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
+    from .methods import find_finishing
     from .variants import OnnxModel, bundle_models
     manifest = json.loads((Path(args.bundle) / "manifest.json").read_text())
     models = {k: OnnxModel(p, cfg, args.threads) for k, (p, cfg) in bundle_models(args.bundle).items()}
@@ -172,7 +169,7 @@ def main(argv=None) -> int:
     lengths = (np.array([dl[x]["transition"] for x in labels], np.int64), np.array([dl[x]["action"] for x in labels], np.int64))
     data = load_eval_data(args.corpus)
     r = evaluate(models["actor"], models["macvae"], labels, lengths, data, args.samples, args.sequences,
-                 finish=None if args.no_finished else page_finish())
+                 finish=None if args.no_finished else find_finishing())  # None where export/finishing is absent
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "locomotion.json").write_text(json.dumps(r, indent=1, sort_keys=True) + "\n")
