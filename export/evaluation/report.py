@@ -231,9 +231,10 @@ def write_report(res: dict, out: str | Path) -> None:
              f"(generated from) and {b.get('half_reference')} (reference). FID vs train uses {b.get('train_boundaries')} "
              "distinct train boundaries."]
     if seen is not None:
-        lines += ["", f"**{100 * seen:.1f}% of these test boundaries lie in blocks that the first (block) split put in "
-                  "train**: models trained on that split (the current bundle) have seen them, so the bundle's figures "
-                  "here are optimistic."]
+        lines += ["", f"{100 * seen:.1f}% of these test boundaries lie in blocks that the first (block) split put in "
+                  "train: a model trained on that split (bundles before 2026-12-22) has seen them, and its figures "
+                  "here are optimistic; a model trained on the split by take has not (the seen_v1 / unseen_v1 "
+                  "columns tell them apart)."]
     if r:
         lines += ["", f"Recognizer: {r.get('config', {}).get('layers')}-layer GRU, hidden {r.get('config', {}).get('hidden')}, "
                   f"trained on crops of {r.get('config', {}).get('min_crop')}+ frames; accuracy on whole val/test "

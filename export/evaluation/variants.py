@@ -249,6 +249,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--bundle", default="public/models")
     ap.add_argument("--corpus", default=None)
     ap.add_argument("--runs", default="runs", help="the recognizer is runs/recognizer/recognizer.pt (as evaluate)")
+    ap.add_argument("--recognizer", default=None, help="default: <runs>/recognizer/recognizer.pt")
     ap.add_argument("--reps", type=int, default=None)
     ap.add_argument("--quick", action="store_true", help="2 repetitions, at most 6 windows per label")
     ap.add_argument("--out", default="reports")
@@ -260,7 +261,8 @@ def main(argv: list[str] | None = None) -> None:
     if args.reps:
         settings.reps = args.reps
     settings.threads = args.threads
-    recognizer, _ = load_recognizer(Path(args.runs) / "recognizer" / "recognizer.pt")
+    recognizer, _ = load_recognizer(Path(args.recognizer) if args.recognizer
+                                    else Path(args.runs) / "recognizer" / "recognizer.pt")
     data = load_eval_data(args.corpus)
     res = run_bundle(args.bundle, data, recognizer, settings, args.cache)
     cmd = "python -m export variants " + " ".join(argv if argv is not None else __import__("sys").argv[1:])

@@ -65,6 +65,7 @@ class MACVAEConfig(ModelConfig):
     prev_memory_gain: float = 1.0  # the residuals are scaled by this before their linear map (train: 25)
     label_memory: bool = False   # decoder cross-attention also sees a token of the action label (noise-free)
     logvar_init: float = 0.0     # start of every latent log-variance (posterior head, PrevNet, CurrNet); train: -4
+    posterior_noise: float = 1.0  # training: scale of the posterior sample's noise (0 = decode the posterior mean)
     kind: str = field(default="macvae", init=False)
 
     D_MODEL_MULTIPLE: ClassVar[int] = 4  # the layered encoding: two halves of sinusoid pairs
@@ -77,6 +78,8 @@ class MACVAEConfig(ModelConfig):
             return "post_residual needs seam_offset (it smooths residuals on the last S_p frame)"
         if self.canon not in CANONS:
             return f"canon must be one of {CANONS}, got {self.canon!r}"
+        if not self.posterior_noise >= 0:
+            return f"posterior_noise must be >= 0, got {self.posterior_noise!r}"
         if not 0 <= self.prev_memory < self.window:
             return f"prev_memory must be an int in [0, window), got {self.prev_memory!r}"
         if not (self.prevnet_frames == "all" or (isinstance(self.prevnet_frames, int)
@@ -287,7 +290,9 @@ class MACVAE(nn.Module):
         prior_mu, prior_lv = self.prior(prev, prev_len, action, style)
         if eps is None:
             eps = torch.randn_like(post_mu)
-        z = L.reparameterize(post_mu, post_lv, eps)
+        # posterior_noise < 1 (issue #15): the latent's per-window signal (about 0.06 a dimension in a trained
+        # run) sat under sigma-0.16 noise, so the decoder learned to ignore z and decoded the label's average
+        z = L.reparameterize(post_mu, post_lv, eps * self.config.posterior_noise)
         motion = self.decode(prev, prev_len, trans_len, curr_len, z, action)
         return {"motion": motion, "post_mu": post_mu, "post_logvar": post_lv,
                 "prior_mu": prior_mu, "prior_logvar": prior_lv}

@@ -163,10 +163,11 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
           minutes: float, batch_size: int = 32, lr: float = 1e-4, seed: int = 0, resume: bool = False,
           log_every_s: float = 20.0, val_every_s: float = 60.0, ckpt_every_s: float = 60.0,
           max_steps: int | None = None, extra_info: dict | None = None, mean_init: bool = True,
-          warmup_steps: int = 0, change_weight: float = 1.0) -> dict:
+          warmup_steps: int = 0, change_weight: float = 1.0, init: str | None = None) -> dict:
     """The training loop. The budget is CPU time of this process (time.process_time, one thread),
     summed over all resumes: on a shared machine wall-clock would hand runs unequal compute.
-    Validation time is not counted. Logs give both CPU seconds (elapsed_s) and wall seconds."""
+    Validation time is not counted. Logs give both CPU seconds (elapsed_s) and wall seconds.
+    init: a checkpoint whose model weights start a new run (its own config, optimizer, step and budget)."""
     os.makedirs(run_dir, exist_ok=True)
     ckpt = os.path.join(run_dir, "ckpt.pt")
     torch.manual_seed(seed)
@@ -188,7 +189,9 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
             if os.path.exists(os.path.join(run_dir, name)):
                 os.remove(os.path.join(run_dir, name))
         model = build_model(model_config)
-        output_init = init_output(model, train_data, mean_init)
+        output_init = init_output(model, train_data, mean_init) if init is None else f"weights of {init}"
+        if init is not None:
+            load_init(model, init)
         opt = torch.optim.AdamW(model.parameters(), lr=lr)
         n_params = sum(p.numel() for p in model.parameters())
         _log(run_dir, {"event": "start", "config": model_config.to_dict(), "params": n_params,
@@ -273,6 +276,19 @@ def train(model_config, train_data: Data, val_data: Data, body: losses.BodyVerti
     return {"step": step, "elapsed_s": elapsed, "val": v}
 
 
+def load_init(model, path: str) -> None:
+    """Start `model` from another run's weights (train --init). The checkpoint must hold the same kind and
+    the same shapes; training-only config fields (posterior_noise, loss flags) may differ."""
+    state = read_checkpoint(path)
+    if state["config"].get("kind") != model.config.kind:
+        raise SystemExit(f"train: --init {path!r} holds a {state['config'].get('kind')} checkpoint, not {model.config.kind}")
+    try:
+        model.load_state_dict(state["model"])
+    except RuntimeError as e:
+        first = str(e).strip().splitlines()[:3]
+        raise SystemExit(f"train: --init {path!r} does not fit this run's architecture flags: {' '.join(first)}") from None
+
+
 def make_config(args, labels: list[str], styles: list[str]):
     d, h, le, ld, ff = PRESETS[args.preset]
     d = args.d_model or d
@@ -289,7 +305,8 @@ def make_config(args, labels: list[str], styles: list[str]):
                         post_residual=args.post_residual and args.seam_offset, prior_loss=args.prior_loss, foot_contact=args.foot_contact,
                         accel_matched=args.accel_matched, kl_ramp=args.kl_ramp,
                         prev_memory=args.prev_memory, prev_memory_gain=args.prev_memory_gain,
-                        label_memory=args.label_memory, logvar_init=args.logvar_init)
+                        label_memory=args.label_memory, logvar_init=args.logvar_init,
+                        posterior_noise=args.posterior_noise)
 
 
 def main(argv=None) -> None:
@@ -329,6 +346,12 @@ def main(argv=None) -> None:
     ap.add_argument("--logvar-init", type=float, default=0.0,
                     help="MACVAE: start of every latent log-variance (0 = sigma 1, the runs before issue #15 "
                          "candidate 4; -4 = sigma 0.14, so z carries the window from the first step)")
+    ap.add_argument("--posterior-noise", type=float, default=1.0,
+                    help="MACVAE: scale of the posterior sample's noise in training (0 = decode the posterior mean, "
+                         "so the decoder cannot learn to ignore z; issue #15)")
+    ap.add_argument("--init", metavar="CKPT",
+                    help="start a new run from this checkpoint's weights (same architecture flags; a fresh "
+                         "optimizer, step count and budget). Not with --resume")
     ap.add_argument("--warmup-steps", type=int, default=0,
                     help="learning rate ramps linearly from 0 over the first N steps (0 = off)")
     ap.add_argument("--change-weight", type=float, default=1.0,
@@ -405,9 +428,11 @@ def main(argv=None) -> None:
     if body_info.get("loss_body") == "joints" and distributed.env_rank() == 0:
         print(f"train: {body_info['note']}", flush=True)
     change_weight = args.change_weight if args.kind == "macvae" else 1.0
-    if distributed.wanted(args) and (args.warmup_steps or change_weight != 1.0):
-        raise SystemExit("train: --warmup-steps and --change-weight are not implemented in the CUDA / DDP loop yet "
-                         f"(got {args.warmup_steps}, {change_weight}); leave them at 0 and 1 there")
+    if args.init and args.resume:
+        raise SystemExit("train: --init starts a new run; --resume continues one (give one of them)")
+    if distributed.wanted(args) and (args.warmup_steps or change_weight != 1.0 or args.init):
+        raise SystemExit("train: --warmup-steps, --change-weight and --init are not implemented in the CUDA / DDP loop "
+                         f"yet (got {args.warmup_steps}, {change_weight}, {args.init}); leave them at 0, 1 and unset there")
     if distributed.wanted(args):  # CUDA, torchrun or --scaled: the device / DDP layer (docs/training.md)
         rt = distributed.setup(args.device)
         try:
@@ -419,6 +444,8 @@ def main(argv=None) -> None:
             distributed.teardown(rt)
         return
     info.update(warmup_steps=args.warmup_steps, change_weight=change_weight)
+    if args.init:
+        info.update(init=args.init)
     train(cfg, tr, va, body, run_dir, args.minutes, args.batch_size, args.lr, args.seed, args.resume,
           val_every_s=args.val_every, extra_info=info, mean_init=not args.no_mean_init, max_steps=args.max_steps,
-          warmup_steps=args.warmup_steps, change_weight=change_weight)
+          warmup_steps=args.warmup_steps, change_weight=change_weight, init=args.init)

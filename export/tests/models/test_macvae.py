@@ -289,3 +289,19 @@ def test_logvar_init_is_saved_and_old_configs_load_with_zero(tmp_path):
     old = m.config.to_dict()
     del old["logvar_init"]
     assert MACVAEConfig.from_dict(old).logvar_init == 0.0
+
+
+def test_posterior_noise_zero_decodes_the_posterior_mean():
+    """posterior_noise 0 (issue #15): the training pass decodes mu whatever eps is; at 1 eps moves the output."""
+    prev, lp, lt, lc, act, st, _, _ = inputs()
+    for noise, same in ((0.0, True), (1.0, False)):
+        m = tiny(posterior_noise=noise)
+        m.train()
+        g = torch.Generator().manual_seed(4)
+        a = m(prev, lp, lt, lc, act.flip(0), act, st, eps=torch.randn(3, 2, D, generator=g))["motion"]
+        b = m(prev, lp, lt, lc, act.flip(0), act, st, eps=torch.randn(3, 2, D, generator=g))["motion"]
+        mu = m(prev, lp, lt, lc, act.flip(0), act, st, eps=torch.zeros(3, 2, D))["motion"]
+        assert torch.allclose(a, b) == same
+        assert torch.allclose(a, mu) == same
+    with pytest.raises(ValueError, match="posterior_noise must be >= 0"):
+        tiny(posterior_noise=-0.5)

@@ -155,3 +155,26 @@ def test_weight_option_is_kept_in_the_checkpoint_and_resume_goes_on_with_it(tmp_
             train.main(common + ["--max-steps", "4", "--resume", "--weight", "seam=-2"])
     finally:
         losses.set_weights(saved)
+
+
+def test_init_starts_a_new_run_from_another_runs_weights(tmp_path):
+    """--init: the new run starts from the other run's weights, with its own config field
+    (posterior_noise), step count and log; a checkpoint of other shapes is refused by name."""
+    common = ["--kind", "macvae", "--runs", str(tmp_path), "--synthetic", "16", "--d-model", "32", "--layers", "1",
+              "--ff", "64", "--batch-size", "4", "--val-windows", "4", "--minutes", "5"]
+    train.main(common + ["--name", "a", "--max-steps", "6"])
+    src = str(tmp_path / "a" / "ckpt.pt")
+    train.main(common + ["--name", "b", "--max-steps", "0", "--init", src, "--posterior-noise", "0"])
+    train.main(common + ["--name", "fresh", "--max-steps", "0"])
+    a, b, fresh = (torch.load(tmp_path / n / "ckpt.pt", weights_only=False) for n in ("a", "b", "fresh"))
+    assert all(torch.equal(a["model"][k], b["model"][k]) for k in a["model"])
+    assert not all(torch.equal(a["model"][k], fresh["model"][k]) for k in a["model"])  # 6 steps moved the weights
+    assert b["step"] == 0 and a["step"] == 6
+    assert b["config"]["posterior_noise"] == 0.0 and a["config"]["posterior_noise"] == 1.0
+    assert '"init": "' + src + '"' in (tmp_path / "b" / "log.txt").read_text()
+    with pytest.raises(SystemExit, match="does not fit this run's architecture flags"):
+        train.main(common[:4] + ["--synthetic", "16", "--d-model", "64", "--layers", "1", "--ff", "64",
+                                 "--batch-size", "4", "--val-windows", "4", "--minutes", "5",
+                                 "--name", "c", "--max-steps", "1", "--init", src])
+    with pytest.raises(SystemExit, match="--init starts a new run"):
+        train.main(common + ["--name", "a", "--max-steps", "7", "--init", src, "--resume"])
