@@ -49,6 +49,8 @@ PIPELINE: list[tuple[str, list[Command]]] = [
                 "reports/eval.{json,md} and reports/eval/*.png: the paper-style evaluation"),
         Command("locomotion", "export.evaluation.locomotion",
                 "reports/locomotion.{json,md}: ACTOR first-step skate and ankle lift, pelvis travel over 20-chip timelines"),
+        Command("decoder-probe", "export.evaluation.decoder_probe",
+                "per label: the judge's top-1 on S_c decoded from its own posterior vs on the real S_c (issue #15)"),
         Command("seam-sweep", "export.evaluation.seam_sweep",
                 "the finished seam against finishing's continuous-seam ratio, per bundle (reports/issue15/seam_sweep.*)"),
         Command("eval-report", "export.evaluation.report", "reports/eval.md and its plots again from reports/eval.json"),

@@ -347,8 +347,8 @@ def main(argv=None) -> None:
                     help="MACVAE: start of every latent log-variance (0 = sigma 1, the runs before issue #15 "
                          "candidate 4; -4 = sigma 0.14, so z carries the window from the first step)")
     ap.add_argument("--posterior-noise", type=float, default=1.0,
-                    help="MACVAE: scale of the posterior sample's noise in training (0 = decode the posterior mean, "
-                         "so the decoder cannot learn to ignore z; issue #15)")
+                    help="MACVAE: scale of the posterior sample's noise in training (0 = decode the posterior mean; "
+                         "issue #15, measured once in docs/training.md: no gain)")
     ap.add_argument("--init", metavar="CKPT",
                     help="start a new run from this checkpoint's weights (same architecture flags; a fresh "
                          "optimizer, step count and budget). Not with --resume")
