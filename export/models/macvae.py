@@ -290,8 +290,8 @@ class MACVAE(nn.Module):
         prior_mu, prior_lv = self.prior(prev, prev_len, action, style)
         if eps is None:
             eps = torch.randn_like(post_mu)
-        # posterior_noise < 1 (issue #15): the latent's per-window signal (about 0.06 a dimension in a trained
-        # run) sat under sigma-0.16 noise, so the decoder learned to ignore z and decoded the label's average
+        # posterior_noise < 1 (issue #15): in a trained run the latent's per-window signal (about 0.06 a
+        # dimension) sat under sigma-0.16 noise; 0 removes the noise. Measured once: no gain (docs/training.md)
         z = L.reparameterize(post_mu, post_lv, eps * self.config.posterior_noise)
         motion = self.decode(prev, prev_len, trans_len, curr_len, z, action)
         return {"motion": motion, "post_mu": post_mu, "post_logvar": post_lv,

@@ -380,6 +380,8 @@ def main(argv=None) -> None:
     ap.add_argument("--synthetic", type=int, default=0, help="train on N synthetic examples instead")
     distributed.add_arguments(ap)
     args = ap.parse_args(argv)
+    if args.init and args.resume:
+        raise SystemExit("train: --init starts a new run; --resume continues one (give one of them)")
     torch.set_num_threads(args.threads)
     base = losses.WEIGHTS
     if args.resume:  # the run's own weights (checkpoints before --weight have none: the defaults)
@@ -428,8 +430,6 @@ def main(argv=None) -> None:
     if body_info.get("loss_body") == "joints" and distributed.env_rank() == 0:
         print(f"train: {body_info['note']}", flush=True)
     change_weight = args.change_weight if args.kind == "macvae" else 1.0
-    if args.init and args.resume:
-        raise SystemExit("train: --init starts a new run; --resume continues one (give one of them)")
     if distributed.wanted(args) and (args.warmup_steps or change_weight != 1.0 or args.init):
         raise SystemExit("train: --warmup-steps, --change-weight and --init are not implemented in the CUDA / DDP loop "
                          f"yet (got {args.warmup_steps}, {change_weight}, {args.init}); leave them at 0, 1 and unset there")
