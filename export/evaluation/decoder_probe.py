@@ -77,28 +77,27 @@ def write(rows: list[dict], out: str, command: str) -> tuple[str, str]:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(prog="python -m export decoder-probe", description=__doc__.split("\n")[0])
     ap.add_argument("--ckpt", required=True, help="a MACVAE checkpoint")
-    ap.add_argument("--recognizer", default="runs/recognizer/recognizer.pt")
+    ap.add_argument("--recognizer", default=None, help="default: <runs>/recognizer/recognizer.pt")
+    ap.add_argument("--runs", default="runs")
     ap.add_argument("--corpus", default="export/.cache/corpus")
     ap.add_argument("--per-label", type=int, default=16)
     ap.add_argument("--out", required=True, help="path stem: writes <out>.json and <out>.md")
     ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
-    from pathlib import Path
-
     from ..data.corpus_data import load_corpus
     from ..data.extra_windows import MAX_JUNCTION_GAP_CM
     from ..models import load_checkpoint
     from ..training.examples import corpus_data
     from .eval_data import load_eval_data
     from .recognize import Recognize
-    from .recognizer import load_recognizer
+    from .recognizer import load_recognizer, recognizer_path
     model, cfg = load_checkpoint(args.ckpt)
     if cfg.kind != "macvae":
         raise SystemExit(f"decoder-probe: {args.ckpt!r} holds a {cfg.kind} checkpoint, not a MACVAE")
     data = corpus_data(load_corpus(args.corpus), "macvae", "train", cfg.canon, mirrored=None,
                        extra=("continuation", "synthetic"), max_junction_gap_cm=MAX_JUNCTION_GAP_CM)
-    rec = Recognize(load_recognizer(Path(args.recognizer))[0], load_eval_data(args.corpus))
+    rec = Recognize(load_recognizer(recognizer_path(args.recognizer, args.runs))[0], load_eval_data(args.corpus))
     rows = label_reconstruction(model, data, lambda m: rec(m)[0], args.per_label)
     cmd = "python -m export decoder-probe " + " ".join(argv if argv is not None else __import__("sys").argv[1:])
     for path in write(rows, args.out, cmd.strip()):

@@ -143,7 +143,7 @@ def main(argv: list[str] | None = None) -> None:
     from .eval_data import load_eval_data
     from .methods import find_finishing
     from .report import write_report
-    from .recognizer import load_recognizer
+    from .recognizer import load_recognizer, recognizer_path
 
     ap = argparse.ArgumentParser(prog="python -m export evaluate", description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="2 repetitions, 4 long-term steps of 6 sequences")
@@ -163,7 +163,7 @@ def main(argv: list[str] | None = None) -> None:
         settings.reps = args.reps
     if args.budget_minutes is not None:
         settings.budget_minutes = args.budget_minutes
-    rec_path = Path(args.recognizer or Path(args.runs) / "recognizer" / "recognizer.pt")
+    rec_path = recognizer_path(args.recognizer, args.runs)
     recognizer, _ = load_recognizer(rec_path)
     models, used, lengths, pairs_seen = load_models(args)
     finish = None if args.no_finish else find_finishing()

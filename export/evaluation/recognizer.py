@@ -132,6 +132,12 @@ def save_recognizer(path: str | Path, model: ActionRecognizer, history: list[dic
                 "state_dict": model.state_dict(), "history": history or []}, path)
 
 
+def recognizer_path(explicit: str | Path | None, runs: str | Path = "runs") -> Path:
+    """The recognizer checkpoint a command uses: --recognizer if given, else <runs>/recognizer/recognizer.pt
+    (where `python -m export recognizer` writes by default)."""
+    return Path(explicit) if explicit else Path(runs) / "recognizer" / "recognizer.pt"
+
+
 def load_recognizer(path: str | Path) -> tuple[ActionRecognizer, RecognizerConfig]:
     path = Path(path)
     if not path.is_file():

@@ -43,7 +43,7 @@ from ..paths import CACHE, sha256_file
 from . import metrics
 from .eval_data import EvalData, load_eval_data
 from .recognize import Recognize
-from .recognizer import load_recognizer
+from .recognizer import load_recognizer, recognizer_path
 from .rollout import actor_step, macvae_step, style_ids
 from .settings import capped
 
@@ -261,8 +261,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.reps:
         settings.reps = args.reps
     settings.threads = args.threads
-    recognizer, _ = load_recognizer(Path(args.recognizer) if args.recognizer
-                                    else Path(args.runs) / "recognizer" / "recognizer.pt")
+    recognizer, _ = load_recognizer(recognizer_path(args.recognizer, args.runs))
     data = load_eval_data(args.corpus)
     res = run_bundle(args.bundle, data, recognizer, settings, args.cache)
     cmd = "python -m export variants " + " ".join(argv if argv is not None else __import__("sys").argv[1:])

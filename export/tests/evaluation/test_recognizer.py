@@ -1,4 +1,5 @@
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -129,3 +130,9 @@ def test_velocity_input_and_checkpoints_without_it(tmp_path):
     fast = ActionRecognizer(RecognizerConfig(labels=["a", "b"], hidden=8, layers=1, velocity=True)).eval()
     still = np.broadcast_to(x[:1, :1], (1, 20, J, 3)).copy()
     np.testing.assert_allclose(fast.predict(still, [20])[0], fast.predict(still + np.float32(2.0), [20])[0], atol=1e-5)
+
+
+def test_recognizer_path_prefers_the_explicit_file():
+    from export.evaluation.recognizer import recognizer_path
+    assert recognizer_path("runs/recognizer5/recognizer.pt") == Path("runs/recognizer5/recognizer.pt")
+    assert recognizer_path(None, "/tmp/r") == Path("/tmp/r/recognizer/recognizer.pt")
