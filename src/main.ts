@@ -162,7 +162,7 @@ const els = {
   stage, palette: byId('palette'), timeline: byId('timeline'), inspector: byId('inspector'),
   toolbar: byId('toolbar'), status: byId('gen-status'), now: byId('now'), notes: byId('timeline-notes'),
 };
-let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, status, source: choice.then((c) => c.source), worker: earlyWorker, workerDeferred: earlyWorkerDeferred, demo, storedSteps });
+let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, status, source: choice.then((c) => c.source), worker: earlyWorker, workerDeferred: earlyWorkerDeferred, demo, storedSteps, onStoredStep: () => showForget() });
 
 // The model and body bar (not in the embed widget): model picker, "Load SMPL-H".
 const bar = document.createElement('div');
@@ -217,6 +217,20 @@ async function switchBody(kind: BodyKind): Promise<void> {
   }
 }
 const bodySelect = embed ? null : new BodySelect(bar, bodyPick.kind, (k) => { void switchBody(k); });
+// The generated steps the page keeps on this device (core/stepStore) are deleted here; the timeline
+// stays. Shown once this visit has kept or shown a step (App onStoredStep).
+const forgetStored = embed ? null : document.createElement('button');
+if (forgetStored) {
+  forgetStored.type = 'button';
+  forgetStored.id = 'forget-stored';
+  forgetStored.className = 'button secondary';
+  forgetStored.textContent = 'Forget stored steps';
+  forgetStored.title = 'Delete the generated steps this browser keeps (IndexedDB) to show a link again without the model. The timeline stays.';
+  forgetStored.hidden = true;
+  forgetStored.addEventListener('click', () => { forgetStored.hidden = true; void app.forgetStoredSteps(); });
+  bar.append(forgetStored);
+}
+function showForget(): void { if (forgetStored) forgetStored.hidden = false; }
 
 /** After an app (re)start: ask for SMPL-H where the bundle brings no body; credit the model. */
 function afterStart(): void {
@@ -232,7 +246,7 @@ function afterStart(): void {
 function openLocal(pick: LocalPick): void {
   const keep = app.timeline;
   app.dispose();
-  app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: Promise.resolve(null), els, status, source: Promise.resolve(pick.source), initialTimeline: keep.segments.length ? keep : undefined, demo, storedSteps });
+  app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: Promise.resolve(null), els, status, source: Promise.resolve(pick.source), initialTimeline: keep.segments.length ? keep : undefined, demo, storedSteps, onStoredStep: () => showForget() });
   app.body = smplh?.current ?? viewer.body;
   appReady = app.start().then(afterStart);
 }

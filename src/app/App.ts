@@ -11,7 +11,7 @@ import { assemble, MultiActLoop, type ActorBatch, type MacvaeBatch, type Segment
 import { randomSeed } from '../core/rng';
 import { decodeShareLink, encodeShareLink } from '../core/shareLink';
 import { bundleScope, IdbStepStore } from '../core/stepStore';
-import { rememberStoredLink } from '../core/storedLinks';
+import { forgetStoredLinks, rememberStoredLink } from '../core/storedLinks';
 import {
   canRedo, canUndo, commit, emptyHistory, emptyTimeline, newSegment, redo, timelineFromUnknown, undo,
   type Edit, type History, type Timeline,
@@ -73,6 +73,8 @@ export interface AppOptions {
    * the user's local model files). Default true; false with `?stored=0`.
    */
   storedSteps?: boolean;
+  /** Called when a step is kept on this device or shown from it (the page offers "Forget stored steps"). */
+  onStoredStep?: () => void;
   /**
    * The early `worker` waits to be asked before it starts its WASM runtime (earlyWorker.ts: a link
    * whose steps are all stored). The models' load is then put off until the first motion is on
@@ -459,6 +461,7 @@ export class App {
       step: (i, r, seg) => {
         // A stored step is motion to show now: the first draw need not wait for the generator (main.ts holdDrawing).
         if (r.stored) this.underway();
+        if (store) this.opts.onStoredStep?.();
         // While an imported file or an alternative take is shown, the motion is rebuilt afterwards.
         const note = this.imported || this.alternatives?.previewing != null ? this.finishStep(i, false) : this.finishStep(i, true);
         this.stepTimes.push(r.ms);
@@ -604,6 +607,21 @@ export class App {
     this.alternatives = null;
     this.rebuildMotion(a.index);
     this.edit({ kind: 'update', id: a.segmentId, patch: { seed } });
+  }
+
+  /**
+   * Deletes the steps this page keeps on this device (every bundle's; core/stepStore) and its notes of
+   * links stored whole (core/storedLinks). The timeline and the motion on view stay; a later visit of
+   * a link generates its steps again.
+   */
+  async forgetStoredSteps(): Promise<void> {
+    forgetStoredLinks(pageStorage(this.win));
+    try {
+      await new IdbStepStore('forget').clear();
+      this.status.info('page', 'Stored steps deleted from this device. The timeline and its motion stay; a later visit of a link generates its steps again.');
+    } catch (e) {
+      this.status.error('page', 'Could not delete the stored steps', [(e as Error).message], 'The timeline is kept.');
+    }
   }
 
   shareUrl(): string {

@@ -49,3 +49,8 @@ export function rememberStoredLink(storage: Store | null, hash: string, limit = 
     // full or refused storage: the next visit starts its runtime at once, as without the hint
   }
 }
+
+/** Drops every note of a stored link (the user deleted the stored steps). */
+export function forgetStoredLinks(storage: Pick<Storage, 'removeItem'> | null): void {
+  try { storage?.removeItem(STORED_LINKS_KEY); } catch { /* refused storage: nothing was noted */ }
+}

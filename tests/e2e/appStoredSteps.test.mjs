@@ -3,7 +3,8 @@
  * steps generated on the first one, the same frames, without asking the model; `?stored=0` generates
  * them again (the same frames: same build and backend); a visit of a link stored whole starts the
  * runtime only after its first motion (core/storedLinks, earlyWorker.ts) and still generates an added
- * chip; the store keeps at most its limit, the oldest written going first.
+ * chip; "Forget stored steps" empties the store and the notes, keeping the motion on view; the store
+ * keeps at most its limit, the oldest written going first.
  * Run: node --test tests/e2e/appStoredSteps.test.mjs
  */
 import assert from 'node:assert/strict';
@@ -75,6 +76,23 @@ describe('steps kept on this device', { timeout: 600_000 }, () => {
     assert.ok(regenerated.stepTimes.every((ms) => ms > 0), 'with ?stored=0 a step was not generated');
     assert.equal(regenerated.hash, first.hash, 'the model gave other frames for the same link');
 
+    // "Forget stored steps" (the model bar): the store and the link notes are emptied, the motion on
+    // view stays, and the next visit of the link generates every step with its runtime started at once
+    const before = await state(second.page);
+    await second.page.click('#forget-stored');
+    await second.page.waitForFunction(() => /Stored steps deleted/.test(window.__multiact.genStatus().text), null, { timeout: 30_000 });
+    const kept2 = await state(second.page);
+    assert.equal(kept2.hash, before.hash, 'Forget changed the motion on view');
+    const afterForget = await app.open(`?demo=0${hash}`);
+    await waitGenerated(afterForget.page, 3, 300_000);
+    const gen = await state(afterForget.page);
+    const o4 = await order(afterForget.page);
+    t.diagnostic(`after Forget: stored ${gen.stored}, steps ${gen.stepTimes.map(Math.round).join('/')} ms, runtime start ${o4.runtimeStart.toFixed(0)} / first motion ${o4.motion.toFixed(0)} ms`);
+    assert.equal(gen.stored, 0, 'a step was still shown from the store after Forget');
+    assert.ok(gen.stepTimes.every((ms) => ms > 0), 'after Forget a step was not generated');
+    assert.equal(gen.hash, first.hash, 'the model gave other frames for the same link');
+    assert.ok(o4.runtimeStart < o4.motion, 'the link note survived Forget (the runtime was put off)');
+
     // the limit: a store of 2 keeps the last two written
     const kept = await second.page.evaluate(async () => {
       const Store = window.__multiact.app.loop.store.constructor;
@@ -84,6 +102,6 @@ describe('steps kept on this device', { timeout: 600_000 }, () => {
       return Promise.all(['a', 'b', 'c'].map(async (k) => (await s.get(k)) !== undefined));
     });
     assert.deepEqual(kept, [false, true, true], 'the oldest record was not the one deleted');
-    assert.deepEqual([...errors, ...second.errors, ...third.errors, ...fresh.errors], []);
+    assert.deepEqual([...errors, ...second.errors, ...third.errors, ...fresh.errors, ...afterForget.errors], []);
   });
 });

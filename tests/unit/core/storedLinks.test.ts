@@ -1,11 +1,12 @@
 import { describe, expect, it } from 'vitest';
-import { linkDigest, linkStored, rememberStoredLink, STORED_LINKS_KEY } from '../../../src/core/storedLinks';
+import { forgetStoredLinks, linkDigest, linkStored, rememberStoredLink, STORED_LINKS_KEY } from '../../../src/core/storedLinks';
 
 class MemoryStorage {
   map = new Map<string, string>();
   full = false;
   getItem(k: string) { return this.map.get(k) ?? null; }
   setItem(k: string, v: string) { if (this.full) throw new DOMException('quota', 'QuotaExceededError'); this.map.set(k, v); }
+  removeItem(k: string) { this.map.delete(k); }
 }
 
 describe('storedLinks', () => {
@@ -43,6 +44,16 @@ describe('storedLinks', () => {
     const throwing = { getItem: () => { throw new Error('denied'); }, setItem: () => { throw new Error('denied'); } };
     expect(linkStored(throwing, '#v1')).toBe(false);
     expect(() => rememberStoredLink(throwing, '#v1')).not.toThrow();
+  });
+
+  it('forgets every noted link, and a refused storage is no error', () => {
+    const s = new MemoryStorage();
+    for (const h of ['#v1', '#v2']) rememberStoredLink(s, h);
+    forgetStoredLinks(s);
+    expect(['#v1', '#v2'].map((h) => linkStored(s, h))).toEqual([false, false]);
+    expect(s.getItem(STORED_LINKS_KEY)).toBeNull();
+    expect(() => forgetStoredLinks({ removeItem: () => { throw new Error('denied'); } })).not.toThrow();
+    expect(() => forgetStoredLinks(null)).not.toThrow();
   });
 
   it('digests are 8 hex digits and differ for links one character apart', () => {
