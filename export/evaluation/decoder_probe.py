@@ -10,6 +10,11 @@ top-1 on the decoded S_c is set beside its top-1 on the real S_c of the same win
 - real low: the judge cannot see the label (too little data to learn it); no model can score there.
 - real high, decoded low: the decoder cannot reproduce the label even from its latent, so no prior or
   sampling change can help; the decoder (or its training) is the limit.
+Beside the judge, the fast part of the wrists' motion (what tells a wave from a raised hand): each
+wrist's position relative to the pelvis minus its HIGH_PASS-frame moving average, on the wrist that moves
+more in the real S_c. "fast amplitude" is its norm decoded / real (1: as real; near 0: the oscillation is
+smoothed away); "fast correlation" is the cosine between the decoded and the real fast part (1: in phase;
+near 0: an oscillation of its own phase, or none; the latent does not carry the real one's phase).
 Writes <out>.json and <out>.md.
 """
 
@@ -26,11 +31,48 @@ import torch
 from ..training.examples import Data
 
 Judge = Callable[[list[np.ndarray]], np.ndarray]  # motions (L, 315) -> logits (N, labels)
+Joints = Callable[[list[np.ndarray]], list[np.ndarray]]  # motions (L, 315) -> joints (L, 22, 3), world frame
+
+WRISTS = (20, 21)  # SMPL-H body joints: left, right wrist
+PELVIS = 0
+HIGH_PASS = 7      # frames of the moving average taken away (0.35 s at 20 fps: a wave's back-and-forth stays)
+
+
+def fast_part(joints: np.ndarray, wrist: int) -> np.ndarray:
+    """(L, J, 3) -> (L - HIGH_PASS + 1, 3): the wrist relative to the pelvis minus its centred moving
+    average (only the frames where the whole average exists)."""
+    w = joints[:, wrist] - joints[:, PELVIS]  # (L, 3)
+    if len(w) < HIGH_PASS:
+        return np.zeros((0, 3))
+    kernel = np.ones(HIGH_PASS) / HIGH_PASS
+    avg = np.stack([np.convolve(w[:, a], kernel, mode="valid") for a in range(3)], 1)  # (L - H + 1, 3)
+    h = HIGH_PASS // 2
+    return w[h:h + len(avg)] - avg
+
+
+def oscillation(decoded: list[np.ndarray], real: list[np.ndarray]) -> dict:
+    """Pairs of (L, J, 3) joints -> {fast_amplitude, fast_correlation}: means over the pairs whose real
+    wrist moves at all (see the module docstring); NaN where none does."""
+    amp, cor = [], []
+    for d, r in zip(decoded, real):
+        fr = {k: fast_part(r, k) for k in WRISTS}
+        k = max(WRISTS, key=lambda x: float(np.linalg.norm(fr[x])))
+        a, b = fast_part(d, k), fr[k]
+        n = min(len(a), len(b))
+        if n == 0 or np.linalg.norm(b[:n]) < 1e-6:
+            continue
+        a, b = a[:n], b[:n]
+        amp.append(np.linalg.norm(a) / np.linalg.norm(b))
+        cor.append(float((a * b).sum() / (np.linalg.norm(a) * np.linalg.norm(b) + 1e-12)))
+    return {"fast_amplitude": float(np.mean(amp)) if amp else float("nan"),
+            "fast_correlation": float(np.mean(cor)) if cor else float("nan")}
 
 
 @torch.no_grad()
-def label_reconstruction(model, data: Data, judge: Judge, per_label: int = 16, seed: int = 0) -> list[dict]:
-    """Rows {label, windows ("change" | "same"), n, decoded_top1, real_top1} over the labels with windows."""
+def label_reconstruction(model, data: Data, judge: Judge, per_label: int = 16, seed: int = 0,
+                         joints: Joints | None = None) -> list[dict]:
+    """Rows {label, windows ("change" | "same"), n, decoded_top1, real_top1} over the labels with windows;
+    with `joints`, also the oscillation figures (fast_amplitude, fast_correlation)."""
     labels = list(model.config.labels)
     g = torch.Generator().manual_seed(seed)
     rows = []
@@ -51,9 +93,12 @@ def label_reconstruction(model, data: Data, judge: Judge, per_label: int = 16, s
                 lp, lt, lc = int(d.prev_len[i]), int(d.trans_len[i]), int(d.curr_len[i])
                 decoded.append(out[i, lt:lt + lc].numpy())
                 real.append(d.frames[i, lp + lt:lp + lt + lc].numpy())
-            rows.append({"label": name, "windows": kind, "n": len(sel),
-                         "decoded_top1": float((judge(decoded).argmax(1) == l).mean()),
-                         "real_top1": float((judge(real).argmax(1) == l).mean())})
+            row = {"label": name, "windows": kind, "n": len(sel),
+                   "decoded_top1": float((judge(decoded).argmax(1) == l).mean()),
+                   "real_top1": float((judge(real).argmax(1) == l).mean())}
+            if joints is not None:
+                row.update(oscillation(joints(decoded), joints(real)))
+            rows.append(row)
     return rows
 
 
@@ -63,8 +108,11 @@ def write(rows: list[dict], out: str, command: str) -> tuple[str, str]:
         json.dump({"command": command, "rows": rows}, f, indent=1)
     lines = ["# Decoder probe: each label decoded from its own posterior (python -m export decoder-probe)", "",
              f"    {command}", "", __doc__.split("\n\n")[2].strip(), "",
-             "| label | windows | n | decoded top-1 | real top-1 |", "|---|---|---|---|---|"]
-    lines += [f"| {r['label']} | {r['windows']} | {r['n']} | {r['decoded_top1']:.2f} | {r['real_top1']:.2f} |" for r in rows]
+             "| label | windows | n | decoded top-1 | real top-1 | fast amplitude | fast correlation |",
+             "|---|---|---|---|---|---|---|"]
+    fig = lambda r, k: f"{r[k]:.2f}" if k in r else "-"
+    lines += [f"| {r['label']} | {r['windows']} | {r['n']} | {r['decoded_top1']:.2f} | {r['real_top1']:.2f} | "
+              f"{fig(r, 'fast_amplitude')} | {fig(r, 'fast_correlation')} |" for r in rows]
     blind = sorted({r["label"] for r in rows if r["real_top1"] < 0.5})
     lost = sorted({r["label"] for r in rows if r["real_top1"] >= 0.8 and r["decoded_top1"] < 0.5})
     lines += ["", f"Labels the judge does not see on real windows (real top-1 < 0.5 in some row): {', '.join(blind) or 'none'}.",
@@ -97,8 +145,14 @@ def main(argv=None) -> None:
         raise SystemExit(f"decoder-probe: {args.ckpt!r} holds a {cfg.kind} checkpoint, not a MACVAE")
     data = corpus_data(load_corpus(args.corpus), "macvae", "train", cfg.canon, mirrored=None,
                        extra=("continuation", "synthetic"), max_junction_gap_cm=MAX_JUNCTION_GAP_CM)
-    rec = Recognize(load_recognizer(recognizer_path(args.recognizer, args.runs))[0], load_eval_data(args.corpus))
-    rows = label_reconstruction(model, data, lambda m: rec(m)[0], args.per_label)
+    ed = load_eval_data(args.corpus)
+    rec = Recognize(load_recognizer(recognizer_path(args.recognizer, args.runs))[0], ed)
+
+    def joints(motions: list[np.ndarray]) -> list[np.ndarray]:
+        j, n = ed.joints(motions)
+        return [j[i, :int(n[i])] for i in range(len(motions))]
+
+    rows = label_reconstruction(model, data, lambda m: rec(m)[0], args.per_label, joints=joints)
     cmd = "python -m export decoder-probe " + " ".join(argv if argv is not None else __import__("sys").argv[1:])
     for path in write(rows, args.out, cmd.strip()):
         print(f"decoder-probe: wrote {path}")

@@ -73,3 +73,39 @@ def test_write_names_blind_and_lost_labels(tmp_path):
     assert "does not see on real windows (real top-1 < 0.5 in some row): kick." in text
     assert "does not reproduce (< 0.5): wave." in text
     assert "| walk | same | 4 | 1.00 | 1.00 |" in text
+
+
+def _wave(phase: float, amp: float = 0.05, frames: int = 60, wrist: int = 21) -> np.ndarray:
+    """(frames, 22, 3) joints: everything at rest but one wrist swinging sideways (period 8 frames)."""
+    j = np.zeros((frames, 22, 3))
+    j[:, wrist, 2] = 0.6  # raised
+    j[:, wrist, 0] = amp * np.sin(2 * np.pi * np.arange(frames) / 8 + phase)
+    return j
+
+
+def test_oscillation_tells_a_wave_from_a_raised_hand_and_its_phase():
+    from export.evaluation.decoder_probe import oscillation
+    real = [_wave(0.0), _wave(1.0, wrist=20)]
+    same = oscillation(real, real)
+    assert same["fast_amplitude"] == pytest.approx(1.0) and same["fast_correlation"] == pytest.approx(1.0)
+    raised = oscillation([_wave(0.0, amp=0.0), _wave(1.0, amp=0.0, wrist=20)], real)  # a still raised hand
+    assert raised["fast_amplitude"] < 1e-6
+    damped = oscillation([_wave(0.0, amp=0.005), _wave(1.0, amp=0.005, wrist=20)], real)  # in phase, 10x smaller
+    assert damped["fast_amplitude"] == pytest.approx(0.1, rel=1e-3) and damped["fast_correlation"] == pytest.approx(1.0)
+    opposite = oscillation([_wave(np.pi), _wave(1.0 + np.pi, wrist=20)], real)
+    assert opposite["fast_correlation"] == pytest.approx(-1.0, abs=1e-6)
+    quarter = oscillation([_wave(np.pi / 2), _wave(1.0 + np.pi / 2, wrist=20)], real)
+    assert abs(quarter["fast_correlation"]) < 0.1 and quarter["fast_amplitude"] == pytest.approx(1.0, rel=0.05)
+    # the wrist that moves in the REAL motion is the one compared: the other wrist's motion does not count
+    other = oscillation([_wave(0.0, wrist=20)], [_wave(0.0, wrist=21)])
+    assert other["fast_amplitude"] < 1e-6
+    assert np.isnan(oscillation([_wave(0.0)], [_wave(0.0, amp=0.0)])["fast_amplitude"])  # a still real wrist
+
+
+def test_rows_carry_the_oscillation_figures_with_a_joints_function():
+    d = _data()
+    m = tiny_model(MACVAEConfig, ("a", "b", "c"))
+    fake_joints = lambda ms: [np.repeat(mo[:, None, :3], 22, axis=1) for mo in ms]  # any (L, 22, 3) map
+    rows = label_reconstruction(m, d, speed_judge, per_label=4, joints=fake_joints)
+    assert all({"fast_amplitude", "fast_correlation"} <= set(r) for r in rows)
+    assert all("fast_amplitude" not in r for r in label_reconstruction(m, d, speed_judge, per_label=4))
