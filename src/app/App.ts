@@ -617,7 +617,7 @@ export class App {
   async forgetStoredSteps(): Promise<void> {
     forgetStoredLinks(pageStorage(this.win));
     try {
-      await new IdbStepStore('forget').clear();
+      await new IdbStepStore('*').clear(); // (clear() empties every bundle's scope; this one is never read)
       this.status.info('page', 'Stored steps deleted from this device. The timeline and its motion stay; a later visit of a link generates its steps again.');
     } catch (e) {
       this.status.error('page', 'Could not delete the stored steps', [(e as Error).message], 'The timeline is kept.');
