@@ -227,7 +227,10 @@ if (forgetStored) {
   forgetStored.textContent = 'Forget stored steps';
   forgetStored.title = 'Delete the generated steps this browser keeps (IndexedDB) to show a link again without the model. The timeline stays.';
   forgetStored.hidden = true;
-  forgetStored.addEventListener('click', () => { forgetStored.hidden = true; void app.forgetStoredSteps(); });
+  forgetStored.addEventListener('click', () => {
+    forgetStored.hidden = true;
+    void app.forgetStoredSteps().then((done) => { if (!done) showForget(); }); // (failed: offer it again)
+  });
   bar.append(forgetStored);
 }
 function showForget(): void { if (forgetStored) forgetStored.hidden = false; }

@@ -612,15 +612,18 @@ export class App {
   /**
    * Deletes the steps this page keeps on this device (every bundle's; core/stepStore) and its notes of
    * links stored whole (core/storedLinks). The timeline and the motion on view stay; a later visit of
-   * a link generates its steps again.
+   * a link generates its steps again. Resolves to whether the steps were deleted (a failure is said
+   * on the status line).
    */
-  async forgetStoredSteps(): Promise<void> {
+  async forgetStoredSteps(): Promise<boolean> {
     forgetStoredLinks(pageStorage(this.win));
     try {
       await new IdbStepStore('*').clear(); // (clear() empties every bundle's scope; this one is never read)
       this.status.info('page', 'Stored steps deleted from this device. The timeline and its motion stay; a later visit of a link generates its steps again.');
+      return true;
     } catch (e) {
       this.status.error('page', 'Could not delete the stored steps', [(e as Error).message], 'The timeline is kept.');
+      return false;
     }
   }
 
