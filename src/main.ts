@@ -162,7 +162,7 @@ const els = {
   stage, palette: byId('palette'), timeline: byId('timeline'), inspector: byId('inspector'),
   toolbar: byId('toolbar'), status: byId('gen-status'), now: byId('now'), notes: byId('timeline-notes'),
 };
-let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, status, source: choice.then((c) => c.source), worker: earlyWorker, workerDeferred: earlyWorkerDeferred, demo, storedSteps, onStoredStep: () => showForget() });
+let app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: bodyLoaded, els, status, source: choice.then((c) => c.source), worker: earlyWorker, workerDeferred: earlyWorkerDeferred, demo, storedSteps, onStoredStep: showForget });
 
 // The model and body bar (not in the embed widget): model picker, "Load SMPL-H".
 const bar = document.createElement('div');
@@ -249,7 +249,7 @@ function afterStart(): void {
 function openLocal(pick: LocalPick): void {
   const keep = app.timeline;
   app.dispose();
-  app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: Promise.resolve(null), els, status, source: Promise.resolve(pick.source), initialTimeline: keep.segments.length ? keep : undefined, demo, storedSteps, onStoredStep: () => showForget() });
+  app = new App({ viewer, bundleUrl: BUNDLE, embed, prefer, body: Promise.resolve(null), els, status, source: Promise.resolve(pick.source), initialTimeline: keep.segments.length ? keep : undefined, demo, storedSteps, onStoredStep: showForget });
   app.body = smplh?.current ?? viewer.body;
   appReady = app.start().then(afterStart);
 }

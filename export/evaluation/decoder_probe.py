@@ -147,12 +147,7 @@ def main(argv=None) -> None:
                        extra=("continuation", "synthetic"), max_junction_gap_cm=MAX_JUNCTION_GAP_CM)
     ed = load_eval_data(args.corpus)
     rec = Recognize(load_recognizer(recognizer_path(args.recognizer, args.runs))[0], ed)
-
-    def joints(motions: list[np.ndarray]) -> list[np.ndarray]:
-        j, n = ed.joints(motions)
-        return [j[i, :int(n[i])] for i in range(len(motions))]
-
-    rows = label_reconstruction(model, data, lambda m: rec(m)[0], args.per_label, joints=joints)
+    rows = label_reconstruction(model, data, lambda m: rec(m)[0], args.per_label, joints=ed.joints_each)
     cmd = "python -m export decoder-probe " + " ".join(argv if argv is not None else __import__("sys").argv[1:])
     for path in write(rows, args.out, cmd.strip()):
         print(f"decoder-probe: wrote {path}")

@@ -112,6 +112,11 @@ class EvalData:
             out[i, n:] = 0.0
         return out, lengths
 
+    def joints_each(self, motions: list[np.ndarray]) -> list[np.ndarray]:
+        """FK of a list of (L_i, 315) motions -> a list of their (L_i, 22, 3) body joints (joints, unpadded)."""
+        j, n = self.joints(motions)
+        return [j[i, :int(n[i])] for i in range(len(motions))]
+
     def segments(self, split: str, mirrored: bool = False, max_len: int | None = None) -> SegmentSet:
         """Action segments of a split as joints; mirrored=True adds the mirrored copies (training only)."""
         keys = [(split, False)] + ([(split, True)] if mirrored else [])

@@ -47,10 +47,6 @@ def travel(joints: np.ndarray) -> float:
     return float(np.linalg.norm(joints[-1, 0, :2] - joints[0, 0, :2]))
 
 
-def _unpad(j: np.ndarray, n: np.ndarray) -> list[np.ndarray]:
-    return [j[i, :int(n[i])] for i in range(len(n))]
-
-
 def real_reference(data, label_ids: list[int]) -> dict[int, dict]:
     """Per label id: the real segments' joints and their split (test, else val, else train)."""
     out = {}
@@ -88,7 +84,7 @@ def evaluate(actor, macvae, labels: list[str], lengths: tuple[np.ndarray, np.nda
             continue
         n = int(lengths[1][k])
         motions = actor_step(actor, np.full(samples, k), np.full(samples, n), np.zeros(samples, np.int64), gen)
-        sk_g, lift_g = _feet(_unpad(*data.joints(motions)))
+        sk_g, lift_g = _feet(data.joints_each(motions))
         sk_r, lift_r = _feet(ref[k]["joints"])
         first[labels[k]] = {"reference_split": ref[k]["split"], "skate_gen": sk_g, "skate_real": sk_r,
                             "skate_ratio": _ratio(sk_g, sk_r),
@@ -97,7 +93,7 @@ def evaluate(actor, macvae, labels: list[str], lengths: tuple[np.ndarray, np.nda
         if finish is not None:
             rest, parents = np.asarray(data.rest_joints), list(data.parents)
             finished = [finish(m, [0], [0], rest, parents, {}) for m in motions]
-            sk_f, lift_f = _feet(_unpad(*data.joints(finished)))
+            sk_f, lift_f = _feet(data.joints_each(finished))
             first[labels[k]].update({"skate_finished": sk_f, "skate_ratio_finished": _ratio(sk_f, sk_r),
                                      "ankle_lift_finished_m": lift_f, "ankle_lift_ratio_finished": _ratio(lift_f, lift_r)})
     seqs = np.zeros((sequences, CHIPS), np.int64)

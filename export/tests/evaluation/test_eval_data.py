@@ -32,6 +32,10 @@ def test_joints_match_forward_kinematics_and_pad_with_zeros():
         assert np.all(jj[n:] == 0)
     j2, ln2 = d.joints(motions, max_len=4)
     assert j2.shape[1] == 4 and ln2.tolist() == [4, 3]
+    each = d.joints_each(motions)  # the same joints, one unpadded array per motion
+    assert [e.shape for e in each] == [(7, 22, 3), (3, 22, 3)]
+    for e, jj, n in zip(each, j, ln):
+        np.testing.assert_array_equal(e, jj[:n])
 
 
 def test_windows_parts_and_mean_lengths():
